@@ -1,0 +1,180 @@
+/* hydraulics.h: the loader's hydraulic circuit and its component laws.
+ *
+ * Component laws are pure functions of a parameter block and the variables they relate
+ * (pressures in Pa gauge, flows in m^3/s, speeds in rad/s): each implements one equation
+ * family of the thesis and cites it.  The circuit assembles them into the loader circuit of
+ * thesis Fig. 2.1/2.19 and integrates it with CVODES (BDF, dense direct solver), advanced one
+ * exchange step at a time with the cylinders' motion as input.
+ */
+#ifndef BHL_HYDRAULICS_H
+#define BHL_HYDRAULICS_H
+
+#include "bhl/bhl.h"
+#include "bhl/model.h"
+
+#include <stddef.h>
+
+/* ---------------------------------------------------------------- component laws */
+
+/* eq. 2.37: bulk modulus of oil with entrained air at gauge pressure p, Pa */
+double bhl_fluid_bulk_modulus(const bhl_fluid *f, double p);
+
+/* orifice law used by the circuit: smooth through dp = 0 (SimHydraulics form)
+ *   q = C_D A sqrt(2/rho) dp / (dp^2 + p_cr^2)^(1/4)
+ * which tends to the thesis' laminar law (2.16) for |dp| << p_cr and to its turbulent law
+ * (2.15) for |dp| >> p_cr, with p_cr the pressure at which Re = Re_cr (eq. 2.17). */
+double bhl_orifice_flow(const bhl_orifice_law *o, const bhl_fluid *f, double area, double dp);
+/* the thesis' sharp form: turbulent above Re_cr, laminar below (eq. 2.12-2.18) */
+double bhl_orifice_flow_sharp(const bhl_orifice_law *o, const bhl_fluid *f, double area,
+                              double dp);
+/* transition pressure difference of an orifice of this area, Pa */
+double bhl_orifice_pcrit(const bhl_orifice_law *o, const bhl_fluid *f, double area);
+
+/* eq. 2.18: area of a spool passage at spool displacement x (m), m^2 */
+double bhl_passage_area(const bhl_passage *p, double x);
+/* two centre lands in series seen as one orifice (exact in the turbulent limit), m^2 */
+double bhl_series_area(double a1, double a2);
+
+/* eq. 2.26-2.32: area of a relief or check valve at pressure difference dp, m^2 */
+double bhl_pvalve_area(const bhl_pvalve *v, double dp);
+/* its flow, from the orifice law at that area */
+double bhl_pvalve_flow(const bhl_pvalve *v, const bhl_orifice_law *o, const bhl_fluid *f,
+                       double dp);
+
+/* eq. 2.3-2.11: fixed-displacement pump; dp = p_outlet - p_inlet */
+double bhl_pump_leak_coefficient(const bhl_pump *p, const bhl_fluid *f);
+double bhl_pump_flow(const bhl_pump *p, double speed, double dp);   /* delivered, m^3/s */
+double bhl_pump_torque(const bhl_pump *p, double dp);               /* N m */
+
+/* eq. 2.1: engine torque at speed and throttle (saturated to [0, 1]), N m */
+double bhl_engine_full_torque(const bhl_engine *e, double speed);
+double bhl_engine_torque(const bhl_engine *e, double speed, double throttle);
+
+/* eq. 2.35-2.36: Darcy friction factor of a hose at Reynolds number re */
+double bhl_line_friction(const bhl_line *l, double re);
+/* eq. 2.33-2.34: pressure drop over a tube of `length` of this hose at flow q, Pa (signed) */
+double bhl_tube_dp(const bhl_line *l, const bhl_fluid *f, double length, double q);
+/* the inverse: flow through it at pressure drop dp, m^3/s (signed) */
+double bhl_tube_flow(const bhl_line *l, const bhl_fluid *f, double length, double dp);
+
+/* eq. 3.1: cylinder friction force opposing relative rod velocity v (rod - bore), N;
+ * pa, pb the chamber pressures (gauge, Pa) */
+double bhl_cyl_friction(const bhl_cylinder *c, double v, double pa, double pb);
+/* the Coulomb + Stribeck magnitude alone (no viscous part), N */
+double bhl_cyl_friction_coulomb(const bhl_cylinder *c, double v, double pa, double pb);
+/* eq. 2.21: end-stop force on the rod at extension x (0..stroke) and rod velocity v, N
+ * (positive pushes the rod out: at the retracted stop) */
+double bhl_cyl_stop_force(const bhl_cylinder *c, double x, double v);
+
+/* ---------------------------------------------------------------- the circuit */
+
+/* node pressures of the loader circuit (the integrator's pressure states) */
+typedef enum bhl_node {
+    BHL_N_PUMP = 0,     /* pump outlet */
+    BHL_N_PUMP_HOSE,    /* pump hose chamber */
+    BHL_N_INLET,        /* valve inlet gallery (main relief, lift section inlet) */
+    BHL_N_LIFT_P,       /* lift section P gallery, after the load-hold check */
+    BHL_N_CARRY,        /* lift carry-over = bucket section inlet */
+    BHL_N_BUCKET_P,     /* bucket section P gallery */
+    BHL_N_LIFT_A,       /* lift valve port A (head side) */
+    BHL_N_LIFT_A_HOSE,
+    BHL_N_LIFT_HEAD,    /* lift cylinder head chamber */
+    BHL_N_LIFT_B,       /* lift valve port B (rod side) */
+    BHL_N_LIFT_B_HOSE,
+    BHL_N_LIFT_ROD,     /* lift cylinder rod chamber */
+    BHL_N_BUCKET_A,
+    BHL_N_BUCKET_A_HOSE,
+    BHL_N_BUCKET_HEAD,
+    BHL_N_BUCKET_B,
+    BHL_N_BUCKET_B_HOSE,
+    BHL_N_BUCKET_ROD,
+    BHL_N_COUNT
+} bhl_node;
+
+/* name of a node ("lift_head") */
+const char *bhl_node_name(int node);
+
+/* what the circuit is driven by over one exchange step */
+typedef struct bhl_circuit_input {
+    double throttle;     /* 0..1 */
+    double spool_lift;   /* lift spool displacement, m (+ raises the arm) */
+    double spool_bucket; /* bucket spool displacement, m (+ extends the bucket cylinder) */
+    double x_lift;       /* lift cylinder extension, m */
+    double v_lift;       /* lift cylinder extension rate, m/s */
+    double x_bucket, v_bucket;
+} bhl_circuit_input;
+
+/* everything the circuit computes, at the end of the last step */
+typedef struct bhl_circuit_output {
+    double t;                  /* s */
+    double p[BHL_N_COUNT];     /* node pressures, Pa */
+    double engine_speed;       /* rad/s */
+    double engine_torque;      /* N m */
+    double pump_torque;        /* N m */
+    double pump_flow;          /* delivered (after leakage), m^3/s */
+    double pump_leak;          /* m^3/s */
+    double relief_flow;        /* main relief, m^3/s */
+    double arv_flow;           /* all anti-shock valves, m^3/s */
+    double anticav_flow;       /* all anti-cavitation checks (into the ports), m^3/s */
+    double lift_head_flow;     /* into the lift head chamber, m^3/s */
+    double lift_rod_flow;      /* into the lift rod chamber, m^3/s */
+    double bucket_head_flow, bucket_rod_flow;
+    double lift_force;         /* pressure force on the lift rod, + extends, N */
+    double bucket_force;       /* pressure force on the bucket rod, + extends, N */
+    /* cumulative since the start (quadratures, exact to solver tolerance) */
+    double vol_pump;           /* displaced volume D*omega, m^3 */
+    double vol_leak;           /* pump leakage, m^3 */
+    double vol_relief;         /* over the main relief, m^3 */
+    double vol_arv;            /* over the anti-shock valves, m^3 */
+    double vol_anticav;        /* through the anti-cavitation checks, m^3 */
+    double vol_tank;           /* to tank through the valve passages (T ports, carry-over), m^3 */
+    double energy_relief;      /* dissipated over the main relief, J */
+    double energy_engine;      /* engine shaft work, J */
+    double relief_time;        /* time with the main relief open past cracking, s */
+} bhl_circuit_output;
+
+/* the circuit's initial condition */
+typedef struct bhl_circuit_init {
+    double engine_speed;        /* rad/s (0: low idle) */
+    double p_lift_head, p_lift_rod;     /* trapped chamber pressures, Pa */
+    double p_bucket_head, p_bucket_rod;
+    double x_lift, x_bucket;    /* cylinder extensions, m */
+} bhl_circuit_init;
+
+/* integrator settings (defaults: bhl_solver_default) */
+typedef struct bhl_solver_opts {
+    double rtol;          /* relative tolerance */
+    double atol_pressure; /* absolute tolerance on pressures, Pa */
+    double atol_speed;    /* absolute tolerance on engine speed, rad/s */
+    double restart_interval; /* integrator re-initialised every this much time, s (checkpoints) */
+    long max_steps;       /* internal steps per exchange step before failing */
+} bhl_solver_opts;
+
+bhl_solver_opts bhl_solver_default(void);
+
+typedef struct bhl_circuit bhl_circuit;
+
+/* create a circuit for a model at an initial condition; NULL on error (message in err).
+ * All memory is allocated here; advancing allocates nothing. */
+bhl_circuit *bhl_circuit_create(const bhl_model *m, const bhl_circuit_init *init,
+                                const bhl_solver_opts *opts, char *err, size_t errlen);
+void bhl_circuit_destroy(bhl_circuit *c);
+
+/* advance by h: throttle and spools move linearly from u0 to u1 over the step; the cylinders
+ * move at u0's velocities from u0's extensions.  Returns BHL_OK, BHL_ESOLVER or
+ * BHL_ENONFINITE (the message then names the time and cause: bhl_circuit_error). */
+int bhl_circuit_advance(bhl_circuit *c, const bhl_circuit_input *u0, const bhl_circuit_input *u1,
+                        double h);
+const bhl_circuit_output *bhl_circuit_out(const bhl_circuit *c);
+const char *bhl_circuit_error(const bhl_circuit *c);
+
+/* integrator statistics: internal steps, right-hand-side evaluations, Jacobians */
+void bhl_circuit_stats(const bhl_circuit *c, long *steps, long *rhs, long *jacs);
+
+/* the continuous state, for checkpoints: n doubles (bhl_circuit_state_size) */
+int bhl_circuit_state_size(void);
+void bhl_circuit_get_state(const bhl_circuit *c, double *y);
+/* restart the integrator from a saved state at time t */
+int bhl_circuit_set_state(bhl_circuit *c, double t, const double *y);
+
+#endif

@@ -1,0 +1,63 @@
+/* mech.h: the loader linkage as an ODE (Open Dynamics Engine) multibody system.
+ *
+ * The cylinders are force actuators: each step takes the hydraulic pressure force of each
+ * cylinder (applied equal and opposite on bore and rod along the cylinder axis) and the
+ * chamber pressures (for the pressure-dependent friction, eq. 3.1), adds friction and the end
+ * stops, steps ODE (dWorldStep) and returns the cylinders' extension and velocity, every
+ * body's pose and every pin's load.  Only src/physics/ includes ODE.
+ */
+#ifndef BHL_MECH_H
+#define BHL_MECH_H
+
+#include "bhl/kin.h"
+#include "bhl/model.h"
+
+#include <stddef.h>
+
+typedef struct bhl_mech bhl_mech;
+
+typedef struct bhl_mech_opts {
+    int friction;  /* 1: cylinder friction on (default) */
+    int stops;     /* 1: end stops on (default) */
+    int gravity;   /* 1: gravity on (default) */
+} bhl_mech_opts;
+
+bhl_mech_opts bhl_mech_default_opts(void);
+
+typedef struct bhl_mech_input {
+    double f_lift, f_bucket;   /* pressure force, + pushes the rod out, N */
+    double p_lift[2];          /* head, rod chamber pressure (friction law), Pa */
+    double p_bucket[2];
+} bhl_mech_input;
+
+typedef struct bhl_mech_output {
+    double t;                          /* s */
+    double x_lift, v_lift;             /* extension, m; rate, m/s */
+    double x_bucket, v_bucket;
+    bhl_pose body[BHL_MAX_BODIES];     /* COG poses */
+    double vel[BHL_MAX_BODIES][3];     /* vx, vy (m/s), omega (rad/s) */
+    double pin[BHL_MAX_JOINTS][2];     /* load on joint.body[0] from joint.body[1], thesis frame, N */
+    double friction_lift, friction_bucket; /* friction force on the rod, N (opposes v) */
+    double stop_lift, stop_bucket;     /* end-stop force on the rod, N (+ pushes out) */
+    double bucket_cog[2];              /* bucket + payload COG, m */
+    double kinetic_energy, potential_energy; /* J */
+    int stop_contact;                  /* bit 0: lift at a stop, bit 1: bucket at a stop */
+} bhl_mech_output;
+
+/* create at cylinder extensions (m) with a payload (kg) in the bucket; the exchange step h (s)
+ * is fixed for the life of the object (ODE stop ERP/CFM depend on it) */
+bhl_mech *bhl_mech_create(const bhl_model *m, double lift_ext, double bucket_ext,
+                          double payload_kg, double h, const bhl_mech_opts *opts, char *err,
+                          size_t errlen);
+void bhl_mech_destroy(bhl_mech *mc);
+
+/* one step of h; BHL_OK or BHL_ENONFINITE */
+int bhl_mech_step(bhl_mech *mc, const bhl_mech_input *in);
+const bhl_mech_output *bhl_mech_out(const bhl_mech *mc);
+
+/* the dynamic state for checkpoints: bhl_mech_state_size() doubles */
+int bhl_mech_state_size(const bhl_mech *mc);
+void bhl_mech_get_state(const bhl_mech *mc, double *s);
+int bhl_mech_set_state(bhl_mech *mc, const double *s);
+
+#endif

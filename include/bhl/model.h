@@ -1,0 +1,213 @@
+/* model.h: bhl_model, what a machine is.
+ *
+ * Everything here is in SI units (m, kg, s, Pa, m^3/s, rad, N, N m) and is constant after
+ * bhl_model_load().  The machine description file (assets/machines/hmk102b.json) carries
+ * the same parameters in engineering units named in its keys, each with its provenance;
+ * docs/machine-format.md describes the file.  Several states may share one model.
+ */
+#ifndef BHL_MODEL_H
+#define BHL_MODEL_H
+
+#include <stddef.h>
+
+#define BHL_NAME_LEN 32
+#define BHL_MAX_CURVE 32
+#define BHL_MAX_BODIES 16
+#define BHL_MAX_JOINTS 24
+#define BHL_MAX_STATIC 8
+
+/* ---------------------------------------------------------------- hydraulics */
+
+/* hydraulic oil with entrained air, eq. 2.37 */
+typedef struct bhl_fluid {
+    double density;      /* rho, kg/m^3 */
+    double viscosity;    /* nu, kinematic viscosity, m^2/s */
+    double bulk_modulus; /* E_l, pure liquid bulk modulus, Pa */
+    double air_fraction; /* alpha, entrained air volume fraction at atmospheric pressure, - */
+    double gas_exponent; /* n, polytropic exponent of the entrained air, - */
+    double p_atm;        /* atmospheric pressure (absolute), Pa */
+    double p_min;        /* lowest gauge pressure the fluid law is evaluated at (vapour), Pa */
+} bhl_fluid;
+
+/* the orifice law every valve passage uses, eq. 2.12-2.18 */
+typedef struct bhl_orifice_law {
+    double cd;      /* C_D, discharge coefficient (turbulent), - */
+    double re_crit; /* Re_cr, laminar/turbulent transition Reynolds number, - */
+} bhl_orifice_law;
+
+/* one spool passage: opening h = x0 + dir * x_spool; area linear in h (eq. 2.18) */
+typedef struct bhl_passage {
+    double x0;     /* initial opening at neutral, m (negative: overlapped) */
+    double h_max;  /* opening at which the area reaches a_max, m */
+    double a_max;  /* fully open area, m^2 */
+    double a_leak; /* closed (leakage) area, m^2 */
+    int dir;       /* +1: positive spool travel opens it, -1: positive travel closes it */
+} bhl_passage;
+
+/* pressure-controlled valve (relief or check), eq. 2.26-2.32 */
+typedef struct bhl_pvalve {
+    double p_crack; /* cracking pressure difference, Pa */
+    double p_max;   /* pressure difference at which it is fully open, Pa */
+    double a_max;   /* fully open area, m^2 */
+    double a_leak;  /* closed (leakage) area, m^2 */
+} bhl_pvalve;
+
+/* hose: resistive tube (L/2) - chamber (whole volume) - resistive tube (L/2), eq. 2.33-2.36 */
+typedef struct bhl_line {
+    double length;       /* L, m */
+    double diameter;     /* internal diameter, m */
+    double eq_length;    /* L_eq, aggregate equivalent length of local resistances, m */
+    double roughness;    /* internal surface roughness height r, m */
+    double re_laminar;   /* Re_L, end of the laminar regime, - */
+    double re_turbulent; /* Re_T, start of the turbulent (Haaland) regime, - */
+    double shape_factor; /* K_s, laminar friction f = K_s / Re (64 for round tubes), - */
+} bhl_line;
+
+/* diesel engine with full-throttle torque table, low-idle saturation, eq. 2.1-2.2 */
+typedef struct bhl_engine {
+    int n_curve;                       /* points in the torque table */
+    double curve_speed[BHL_MAX_CURVE]; /* rad/s, increasing */
+    double curve_torque[BHL_MAX_CURVE];/* full-throttle torque at curve_speed, N m */
+    double low_idle;                   /* engine speed floor, rad/s */
+    double inertia;                    /* J: engine, coupling and pump rotating parts, kg m^2 */
+    double bsfc;                       /* brake-specific fuel consumption, kg/J */
+    double fuel_density;               /* diesel, kg/m^3 */
+} bhl_engine;
+
+/* fixed-displacement gear pump with laminar leakage, eq. 2.3-2.11 */
+typedef struct bhl_pump {
+    double displacement;  /* D, m^3/rad */
+    double eff_vol_nom;   /* eta_V at the nominal point, - */
+    double eff_total_nom; /* eta_total at the nominal point, - */
+    double speed_nom;     /* omega_nom, rad/s */
+    double pressure_nom;  /* p_nom, Pa */
+    double viscosity_nom; /* nu_nom, m^2/s */
+    double outlet_volume; /* pump outlet passage, m^3 */
+    /* derived at load */
+    double k_leak;   /* eq. 2.5-2.6: leakage coefficient at the fluid's viscosity, m^3/(s Pa) */
+    double eff_mech; /* eq. 2.8: eta_total / eta_V, - */
+} bhl_pump;
+
+/* one section of the open-centre 6/3 directional valve */
+typedef struct bhl_valve_section {
+    bhl_passage p_a, p_b, a_t, b_t; /* work passages (overlapped) */
+    bhl_passage bypass_1, bypass_2; /* centre carry-over lands, in series (underlapped) */
+    bhl_pvalve load_hold;           /* check valve, section inlet -> P gallery */
+    double gallery_volume;          /* volume of each internal node (P gallery, A, B), m^3 */
+} bhl_valve_section;
+
+/* a cylinder pair, reduced to one planar cylinder (areas doubled) */
+typedef struct bhl_cylinder {
+    int count;        /* cylinders working in parallel */
+    double bore;      /* piston diameter, m */
+    double rod;       /* rod diameter, m */
+    double stroke;    /* m */
+    double dead_head; /* head-side dead volume of the planar cylinder, m^3 */
+    double dead_rod;  /* rod-side dead volume of the planar cylinder, m^3 */
+    /* friction between bore and rod, eq. 3.1 */
+    double f_preload;   /* F_pr, seal preload force, N */
+    double f_pressure;  /* f_cfr, Coulomb friction per unit of (p_A + p_B), N/Pa */
+    double k_breakaway; /* K_brk, breakaway to Coulomb friction ratio, - */
+    double c_v;         /* c_v, Stribeck velocity coefficient, s/m */
+    double f_viscous;   /* f_v, viscous friction coefficient, N s/m */
+    double v_threshold; /* v_th, half-width of the linear region around zero speed, m/s */
+    /* end stops, eq. 2.21 (both ends) */
+    double stop_stiffness; /* K_p = K_n, N/m */
+    double stop_damping;   /* D_p = D_n, N s/m */
+    /* port valves and hoses */
+    bhl_pvalve arv_head, arv_rod;         /* anti-shock relief, port -> tank */
+    bhl_pvalve anticav_head, anticav_rod; /* anti-cavitation check, tank -> port */
+    bhl_line head_line, rod_line;         /* valve port -> cylinder */
+    /* derived at load */
+    double area_head; /* count * pi/4 * bore^2, m^2 */
+    double area_rod;  /* count * pi/4 * (bore^2 - rod^2), m^2 */
+} bhl_cylinder;
+
+typedef struct bhl_hydraulics {
+    bhl_fluid fluid;
+    bhl_orifice_law orifice;
+    bhl_engine engine;
+    bhl_pump pump;
+    bhl_line pump_line;       /* pump -> valve inlet */
+    double inlet_volume;      /* valve inlet gallery, m^3 */
+    bhl_pvalve main_relief;   /* valve inlet -> tank */
+    double spool_stroke;      /* spool travel limit (both directions), m */
+    double spool_diameter;    /* m (informational: passage areas are given directly) */
+    bhl_valve_section lift_valve, bucket_valve;
+    bhl_cylinder lift, bucket;
+    double tank_pressure;     /* gauge, Pa */
+} bhl_hydraulics;
+
+/* ---------------------------------------------------------------- mechanism */
+
+/* a rigid body of the planar linkage; pose values at the initial position */
+typedef struct bhl_body {
+    char name[BHL_NAME_LEN];
+    double mass;       /* kg (both members of a mirrored pair) */
+    double cog[2];     /* centre of gravity in the thesis frame, m */
+    double angle;      /* angle of the body frame's x axis to the world x axis, rad */
+    double inertia[6]; /* about the COG in the body frame: Ixx Iyy Izz Ixy Ixz Iyz, kg m^2 */
+    int mirrored;      /* 1: a pair of members at z = +-track/2; 0: one body centred at z = 0 */
+    double z_offset;   /* of a mirrored member's mesh, m (its own centre to the pair's plane) */
+    char mesh[64];     /* STL file name in the mesh directory (one member) */
+    char mesh_sha256[65];
+} bhl_body;
+
+typedef enum bhl_joint_type { BHL_REVOLUTE = 0, BHL_PRISMATIC = 1 } bhl_joint_type;
+
+/* a joint (pin); the reported load is the force on body[0] exerted by body[1] */
+typedef struct bhl_joint {
+    char name[BHL_NAME_LEN];
+    bhl_joint_type type;
+    int body[2];   /* indices into bodies; -1 is the chassis (ground) */
+    double pos[2]; /* revolute: pin centre at the initial position, m */
+} bhl_joint;
+
+/* a cylinder's place in the linkage */
+typedef struct bhl_actuator {
+    int bore_body, rod_body; /* body indices */
+    int base_joint;          /* revolute joint of the bore's base eye */
+    int rod_joint;           /* revolute joint of the rod's eye */
+    int slider_joint;        /* the prismatic joint between bore and rod */
+    double closed_length;    /* pin-to-pin length at zero extension, m */
+    double initial_extension;/* extension at the initial position, m */
+} bhl_actuator;
+
+typedef struct bhl_mechanism {
+    double gravity;    /* magnitude, acting in -y, m/s^2 */
+    double track;      /* lateral distance between the members of mirrored pairs, m */
+    double density;    /* steel, kg/m^3 (mass properties are derived from meshes at it) */
+    int n_bodies;
+    bhl_body bodies[BHL_MAX_BODIES];
+    int n_joints;
+    bhl_joint joints[BHL_MAX_JOINTS];
+    bhl_actuator lift, bucket;
+    int bucket_body;   /* index of the bucket */
+    int arm_body;      /* index of the front arm */
+    /* a payload spread uniformly in the bucket: per kilogram, in the bucket's body frame */
+    double payload_cog[2];     /* m */
+    double payload_inertia[6]; /* per kg of payload, about payload_cog: Ixx..Iyz, m^2 */
+} bhl_mechanism;
+
+/* ---------------------------------------------------------------- the machine */
+
+typedef struct bhl_model {
+    char name[64];
+    char path[512];     /* the machine description it was loaded from */
+    char mesh_dir[512]; /* directory of the STL meshes */
+    char sha256[65];    /* of the machine description file's bytes */
+    int n_tagged[3];    /* parameters with provenance T, D, E */
+    bhl_hydraulics hyd;
+    bhl_mechanism mech;
+} bhl_model;
+
+/* load and validate a machine description; NULL on error with "FILE: key.path: reason" in
+ * err.  The model is immutable afterwards. */
+bhl_model *bhl_model_load(const char *path, char *err, size_t errlen);
+void bhl_model_free(bhl_model *m);
+
+/* index of a body or joint by name, -1 when absent */
+int bhl_model_body(const bhl_model *m, const char *name);
+int bhl_model_joint(const bhl_model *m, const char *name);
+
+#endif

@@ -1,0 +1,1 @@
+# src/app: the bhlsim command line

@@ -1,0 +1,531 @@
+/* json.c: validated reading of JSON files (cJSON lives behind this file only) */
+#include "common/json.h"
+
+#include "common/util.h"
+
+#include <cjson/cJSON.h>
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+struct bhl_jreader {
+    char file[512];
+    char sha256[65]; /* of the bytes parsed */
+    cJSON *root;
+    char error[512];
+    int tags[3];
+};
+
+static void set_msg(char *err, size_t errlen, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static void set_msg(char *err, size_t errlen, const char *fmt, ...)
+{
+    if (!err || errlen == 0) return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err, errlen, fmt, ap);
+    va_end(ap);
+}
+
+/* line and column of a byte offset, for parse errors */
+static void line_col(const char *text, size_t off, int *line, int *col)
+{
+    *line = 1;
+    *col = 1;
+    for (size_t i = 0; i < off; i++) {
+        if (text[i] == '\n') {
+            (*line)++;
+            *col = 1;
+        } else {
+            (*col)++;
+        }
+    }
+}
+
+bhl_jreader *bhl_jreader_parse(const char *name, const char *text, size_t len, char *err,
+                               size_t errlen)
+{
+    bhl_jreader *r = calloc(1, sizeof *r);
+    if (!r) {
+        set_msg(err, errlen, "%s: out of memory", name);
+        return NULL;
+    }
+    snprintf(r->file, sizeof r->file, "%s", name);
+    bhl_sha256_hex(text, len, r->sha256);
+    if (len == 0) {
+        set_msg(err, errlen, "%s: empty file", name);
+        free(r);
+        return NULL;
+    }
+    if (memchr(text, '\0', len)) {
+        set_msg(err, errlen, "%s: not a text file (contains a NUL byte)", name);
+        free(r);
+        return NULL;
+    }
+    const char *end = NULL;
+    r->root = cJSON_ParseWithLengthOpts(text, len, &end, 0);
+    if (!r->root) {
+        int line, col;
+        size_t off = end && end >= text && (size_t)(end - text) <= len ? (size_t)(end - text) : 0;
+        line_col(text, off, &line, &col);
+        set_msg(err, errlen, "%s: line %d, column %d: invalid JSON", name, line, col);
+        free(r);
+        return NULL;
+    }
+    /* trailing garbage after the value */
+    if (end) {
+        size_t off = (size_t)(end - text);
+        while (off < len && (text[off] == ' ' || text[off] == '\n' || text[off] == '\r' ||
+                             text[off] == '\t'))
+            off++;
+        if (off < len) {
+            int line, col;
+            line_col(text, off, &line, &col);
+            set_msg(err, errlen, "%s: line %d, column %d: unexpected text after the JSON value",
+                    name, line, col);
+            cJSON_Delete(r->root);
+            free(r);
+            return NULL;
+        }
+    }
+    return r;
+}
+
+bhl_jreader *bhl_jreader_open(const char *file, size_t max_bytes, char *err, size_t errlen)
+{
+    FILE *f = fopen(file, "rb");
+    if (!f) {
+        set_msg(err, errlen, "%s: cannot open: %s", file, strerror(errno));
+        return NULL;
+    }
+    struct stat st;
+    if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
+        set_msg(err, errlen, "%s: not a regular file", file);
+        fclose(f);
+        return NULL;
+    }
+    if ((unsigned long long)st.st_size > max_bytes) {
+        set_msg(err, errlen, "%s: file too large (%lld bytes, limit %zu)", file,
+                (long long)st.st_size, max_bytes);
+        fclose(f);
+        return NULL;
+    }
+    size_t n = (size_t)st.st_size;
+    char *buf = malloc(n + 1);
+    if (!buf) {
+        set_msg(err, errlen, "%s: out of memory", file);
+        fclose(f);
+        return NULL;
+    }
+    size_t got = fread(buf, 1, n, f);
+    int rerr = ferror(f);
+    fclose(f);
+    if (got != n || rerr) {
+        set_msg(err, errlen, "%s: read error", file);
+        free(buf);
+        return NULL;
+    }
+    buf[n] = '\0';
+    bhl_jreader *r = bhl_jreader_parse(file, buf, n, err, errlen);
+    free(buf);
+    return r;
+}
+
+void bhl_jreader_close(bhl_jreader *r)
+{
+    if (!r) return;
+    cJSON_Delete(r->root);
+    free(r);
+}
+
+const char *bhl_jreader_error(const bhl_jreader *r)
+{
+    return r->error;
+}
+
+const char *bhl_jreader_sha256(const bhl_jreader *r)
+{
+    return r->sha256;
+}
+
+const char *bhl_jreader_file(const bhl_jreader *r)
+{
+    return r->file;
+}
+
+int bhl_jreader_failed(const bhl_jreader *r)
+{
+    return r->error[0] != '\0';
+}
+
+void bhl_jreader_tags(const bhl_jreader *r, int counts[3])
+{
+    for (int i = 0; i < 3; i++) counts[i] = r->tags[i];
+}
+
+int bhl_jreader_root(bhl_jreader *r, bhl_jobj *out)
+{
+    memset(out, 0, sizeof *out);
+    out->r = r;
+    out->node = r->root;
+    if (!cJSON_IsObject(r->root)) {
+        if (!r->error[0])
+            snprintf(r->error, sizeof r->error, "%s: the top level must be a JSON object",
+                     r->file);
+        return -1;
+    }
+    return 0;
+}
+
+/* "a.b" from a path and a key */
+static void join_path(char *dst, size_t n, const char *path, const char *key)
+{
+    if (!key)
+        snprintf(dst, n, "%s", path);
+    else if (!path[0])
+        snprintf(dst, n, "%s", key);
+    else
+        snprintf(dst, n, "%s.%s", path, key);
+}
+
+int bhl_jobj_fail(bhl_jobj *o, const char *key, const char *fmt, ...)
+{
+    bhl_jreader *r = o->r;
+    if (r->error[0]) return -1;
+    char path[256], reason[256];
+    join_path(path, sizeof path, o->path, key);
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(reason, sizeof reason, fmt, ap);
+    va_end(ap);
+    if (path[0])
+        snprintf(r->error, sizeof r->error, "%s: %s: %s", r->file, path, reason);
+    else
+        snprintf(r->error, sizeof r->error, "%s: %s", r->file, reason);
+    return -1;
+}
+
+/* find a key in an object cursor and mark it read; NULL when absent */
+static const cJSON *take(bhl_jobj *o, const char *key)
+{
+    const cJSON *obj = o->node;
+    int i = 0;
+    for (const cJSON *c = obj ? obj->child : NULL; c; c = c->next, i++) {
+        if (c->string && strcmp(c->string, key) == 0) {
+            if (i < 256) o->seen[i / 64] |= 1ull << (i % 64);
+            return c;
+        }
+    }
+    return NULL;
+}
+
+int bhl_jobj_has(const bhl_jobj *o, const char *key)
+{
+    const cJSON *obj = o->node;
+    if (!cJSON_IsObject(obj)) return 0;
+    return cJSON_GetObjectItemCaseSensitive(obj, key) != NULL;
+}
+
+int bhl_jobj_size(const bhl_jobj *o)
+{
+    return cJSON_GetArraySize(o->node);
+}
+
+const char *bhl_jobj_key(const bhl_jobj *o, int i)
+{
+    const cJSON *c = cJSON_GetArrayItem(o->node, i);
+    return c ? c->string : NULL;
+}
+
+void bhl_jobj_skip(bhl_jobj *o, const char *key)
+{
+    (void)take(o, key);
+}
+
+static const char *type_name(const cJSON *c)
+{
+    if (cJSON_IsNumber(c)) return "a number";
+    if (cJSON_IsString(c)) return "a string";
+    if (cJSON_IsBool(c)) return "a boolean";
+    if (cJSON_IsNull(c)) return "null";
+    if (cJSON_IsArray(c)) return "an array";
+    if (cJSON_IsObject(c)) return "an object";
+    return "invalid";
+}
+
+static int child_cursor(bhl_jobj *o, const char *key, const cJSON *c, bhl_jobj *out)
+{
+    memset(out, 0, sizeof *out);
+    out->r = o->r;
+    out->node = c;
+    join_path(out->path, sizeof out->path, o->path, key);
+    return 0;
+}
+
+int bhl_jobj_object(bhl_jobj *o, const char *key, bhl_jobj *out)
+{
+    if (o->r->error[0]) return -1;
+    const cJSON *c = take(o, key);
+    if (!c) return bhl_jobj_fail(o, key, "missing (required object)");
+    if (!cJSON_IsObject(c)) return bhl_jobj_fail(o, key, "must be an object, not %s", type_name(c));
+    return child_cursor(o, key, c, out);
+}
+
+int bhl_jobj_array(bhl_jobj *o, const char *key, bhl_jobj *out)
+{
+    if (o->r->error[0]) return -1;
+    const cJSON *c = take(o, key);
+    if (!c) return bhl_jobj_fail(o, key, "missing (required array)");
+    if (!cJSON_IsArray(c)) return bhl_jobj_fail(o, key, "must be an array, not %s", type_name(c));
+    return child_cursor(o, key, c, out);
+}
+
+int bhl_jobj_elem_array(bhl_jobj *a, int i, bhl_jobj *out)
+{
+    if (a->r->error[0]) return -1;
+    char key[32];
+    snprintf(key, sizeof key, "[%d]", i);
+    const cJSON *c = cJSON_GetArrayItem(a->node, i);
+    if (!c) return bhl_jobj_fail(a, NULL, "element %d missing", i);
+    memset(out, 0, sizeof *out);
+    out->r = a->r;
+    out->node = c;
+    snprintf(out->path, sizeof out->path, "%s%s", a->path, key);
+    if (!cJSON_IsArray(c)) return bhl_jobj_fail(out, NULL, "must be an array, not %s", type_name(c));
+    return 0;
+}
+
+/* the message for a value outside its range */
+static int range_fail(bhl_jobj *o, const char *key, bhl_range g, double v)
+{
+    int has_lo = isfinite(g.lo), has_hi = isfinite(g.hi);
+    if (has_lo && has_hi && !g.lo_open && !g.hi_open)
+        return bhl_jobj_fail(o, key, "must be in [%g, %g] (is %g)", g.lo, g.hi, v);
+    if (has_lo && (v < g.lo || (g.lo_open && v <= g.lo)))
+        return bhl_jobj_fail(o, key, "must be %s %g (is %g)", g.lo_open ? ">" : ">=", g.lo, v);
+    return bhl_jobj_fail(o, key, "must be %s %g (is %g)", g.hi_open ? "<" : "<=", g.hi, v);
+}
+
+static int in_range(bhl_range g, double v)
+{
+    if (g.lo_open ? !(v > g.lo) : !(v >= g.lo)) return 0;
+    if (g.hi_open ? !(v < g.hi) : !(v <= g.hi)) return 0;
+    return 1;
+}
+
+/* check one JSON number against a range; key used in messages */
+static int check_number(bhl_jobj *o, const char *key, const cJSON *c, bhl_range g, double *out)
+{
+    if (!cJSON_IsNumber(c)) return bhl_jobj_fail(o, key, "must be a number, not %s", type_name(c));
+    double v = c->valuedouble;
+    if (!isfinite(v)) return bhl_jobj_fail(o, key, "must be a finite number");
+    if (!in_range(g, v)) return range_fail(o, key, g, v);
+    *out = v;
+    return 0;
+}
+
+int bhl_jobj_num(bhl_jobj *o, const char *key, bhl_range range, double *out)
+{
+    if (o->r->error[0]) return -1;
+    const cJSON *c = take(o, key);
+    if (!c) return bhl_jobj_fail(o, key, "missing (required number)");
+    return check_number(o, key, c, range, out);
+}
+
+int bhl_jobj_num_opt(bhl_jobj *o, const char *key, bhl_range range, double *out)
+{
+    if (o->r->error[0]) return -1;
+    const cJSON *c = take(o, key);
+    if (!c) return 0;
+    return check_number(o, key, c, range, out);
+}
+
+static int check_int(bhl_jobj *o, const char *key, const cJSON *c, long lo, long hi, long *out)
+{
+    if (!cJSON_IsNumber(c)) return bhl_jobj_fail(o, key, "must be an integer, not %s", type_name(c));
+    double v = c->valuedouble;
+    if (!isfinite(v) || v != floor(v)) return bhl_jobj_fail(o, key, "must be an integer");
+    if (v < (double)lo || v > (double)hi)
+        return bhl_jobj_fail(o, key, "must be in [%ld, %ld] (is %g)", lo, hi, v);
+    *out = (long)v;
+    return 0;
+}
+
+int bhl_jobj_int(bhl_jobj *o, const char *key, long lo, long hi, long *out)
+{
+    if (o->r->error[0]) return -1;
+    const cJSON *c = take(o, key);
+    if (!c) return bhl_jobj_fail(o, key, "missing (required integer)");
+    return check_int(o, key, c, lo, hi, out);
+}
+
+int bhl_jobj_int_opt(bhl_jobj *o, const char *key, long lo, long hi, long *out)
+{
+    if (o->r->error[0]) return -1;
+    const cJSON *c = take(o, key);
+    if (!c) return 0;
+    return check_int(o, key, c, lo, hi, out);
+}
+
+int bhl_jobj_bool_opt(bhl_jobj *o, const char *key, int *out)
+{
+    if (o->r->error[0]) return -1;
+    const cJSON *c = take(o, key);
+    if (!c) return 0;
+    if (!cJSON_IsBool(c)) return bhl_jobj_fail(o, key, "must be true or false, not %s", type_name(c));
+    *out = cJSON_IsTrue(c) ? 1 : 0;
+    return 0;
+}
+
+static int check_str(bhl_jobj *o, const char *key, const cJSON *c, char *buf, size_t len)
+{
+    if (!cJSON_IsString(c)) return bhl_jobj_fail(o, key, "must be a string, not %s", type_name(c));
+    size_t n = strlen(c->valuestring);
+    if (n >= len) return bhl_jobj_fail(o, key, "too long (%zu characters, limit %zu)", n, len - 1);
+    memcpy(buf, c->valuestring, n + 1);
+    return 0;
+}
+
+int bhl_jobj_str(bhl_jobj *o, const char *key, char *buf, size_t len)
+{
+    if (o->r->error[0]) return -1;
+    const cJSON *c = take(o, key);
+    if (!c) return bhl_jobj_fail(o, key, "missing (required string)");
+    return check_str(o, key, c, buf, len);
+}
+
+int bhl_jobj_str_opt(bhl_jobj *o, const char *key, char *buf, size_t len)
+{
+    if (o->r->error[0]) return -1;
+    const cJSON *c = take(o, key);
+    if (!c) return 0;
+    return check_str(o, key, c, buf, len);
+}
+
+int bhl_jobj_elem_num(bhl_jobj *a, int i, bhl_range range, double *out)
+{
+    if (a->r->error[0]) return -1;
+    char key[32];
+    snprintf(key, sizeof key, "[%d]", i);
+    const cJSON *c = cJSON_GetArrayItem(a->node, i);
+    bhl_jobj at = *a;
+    snprintf(at.path, sizeof at.path, "%s%s", a->path, key);
+    if (!c) return bhl_jobj_fail(&at, NULL, "missing");
+    return check_number(&at, NULL, c, range, out);
+}
+
+/* numbers of an array into out[], checking count and range */
+static int read_vec(bhl_jobj *o, const char *key, const cJSON *arr, bhl_range range, int n_min,
+                    int n_max, double *out, int *n)
+{
+    if (!cJSON_IsArray(arr))
+        return bhl_jobj_fail(o, key, "must be an array of numbers, not %s", type_name(arr));
+    int cnt = cJSON_GetArraySize(arr);
+    if (cnt < n_min || cnt > n_max) {
+        if (n_min == n_max) return bhl_jobj_fail(o, key, "must have %d entries (has %d)", n_min, cnt);
+        return bhl_jobj_fail(o, key, "must have %d to %d entries (has %d)", n_min, n_max, cnt);
+    }
+    int i = 0;
+    for (const cJSON *c = arr->child; c; c = c->next, i++) {
+        double v;
+        if (!cJSON_IsNumber(c))
+            return bhl_jobj_fail(o, key, "entry %d must be a number, not %s", i, type_name(c));
+        v = c->valuedouble;
+        if (!isfinite(v)) return bhl_jobj_fail(o, key, "entry %d must be a finite number", i);
+        if (!in_range(range, v)) {
+            char k[256];
+            snprintf(k, sizeof k, "%s[%d]", key, i);
+            return range_fail(o, k, range, v);
+        }
+        out[i] = v;
+    }
+    if (n) *n = cnt;
+    return 0;
+}
+
+int bhl_jobj_vec(bhl_jobj *o, const char *key, bhl_range range, int n_min, int n_max,
+                 double *out, int *n)
+{
+    if (o->r->error[0]) return -1;
+    const cJSON *c = take(o, key);
+    if (!c) return bhl_jobj_fail(o, key, "missing (required array of numbers)");
+    return read_vec(o, key, c, range, n_min, n_max, out, n);
+}
+
+/* [value, "tag"]: split and check the provenance tag; returns the value item */
+static const cJSON *tagged(bhl_jobj *o, const char *key)
+{
+    const cJSON *c = take(o, key);
+    if (!c) {
+        bhl_jobj_fail(o, key, "missing");
+        return NULL;
+    }
+    if (!cJSON_IsArray(c) || cJSON_GetArraySize(c) != 2 || !cJSON_IsString(c->child->next)) {
+        bhl_jobj_fail(o, key, "must be [value, \"provenance\"] (T, D: derivation, E: reason)");
+        return NULL;
+    }
+    const char *tag = c->child->next->valuestring;
+    int k = tag[0] == 'T' ? 0 : tag[0] == 'D' ? 1 : tag[0] == 'E' ? 2 : -1;
+    if (k < 0 || (tag[1] != '\0' && tag[1] != ' ' && tag[1] != ':')) {
+        bhl_jobj_fail(o, key, "provenance must start with T, D or E (is \"%.20s\")", tag);
+        return NULL;
+    }
+    if (k > 0) {
+        /* derived and estimated values must say how */
+        const char *why = tag + 1;
+        while (*why == ':' || *why == ' ') why++;
+        if (tag[1] != ':' || strlen(why) < 8) {
+            bhl_jobj_fail(o, key, "provenance %c needs its %s (\"%c: ...\")", tag[0],
+                          k == 1 ? "derivation" : "reason", tag[0]);
+            return NULL;
+        }
+    }
+    o->r->tags[k]++;
+    return c->child;
+}
+
+int bhl_jobj_pnum(bhl_jobj *o, const char *key, double scale, bhl_range range, double *out)
+{
+    if (o->r->error[0]) return -1;
+    const cJSON *v = tagged(o, key);
+    if (!v) return -1;
+    double x = 0;
+    if (check_number(o, key, v, range, &x)) return -1;
+    *out = x * scale;
+    return 0;
+}
+
+int bhl_jobj_pvec(bhl_jobj *o, const char *key, double scale, bhl_range range, int n_min,
+                  int n_max, double *out, int *n)
+{
+    if (o->r->error[0]) return -1;
+    const cJSON *v = tagged(o, key);
+    if (!v) return -1;
+    int cnt = 0;
+    if (read_vec(o, key, v, range, n_min, n_max, out, &cnt)) return -1;
+    for (int i = 0; i < cnt; i++) out[i] *= scale;
+    if (n) *n = cnt;
+    return 0;
+}
+
+int bhl_jobj_end(bhl_jobj *o)
+{
+    if (o->r->error[0]) return -1;
+    const cJSON *obj = o->node;
+    if (!cJSON_IsObject(obj)) return 0;
+    int i = 0;
+    for (const cJSON *c = obj->child; c; c = c->next, i++) {
+        /* a key twice: cJSON keeps both, the reader would only see the first */
+        for (const cJSON *d = c->next; d; d = d->next)
+            if (c->string && d->string && strcmp(c->string, d->string) == 0)
+                return bhl_jobj_fail(o, c->string, "duplicate key");
+        if (i >= 256) return bhl_jobj_fail(o, NULL, "too many keys (limit 256)");
+        if (!(o->seen[i / 64] & (1ull << (i % 64))))
+            return bhl_jobj_fail(o, c->string, "unknown key");
+    }
+    return 0;
+}

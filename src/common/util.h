@@ -1,0 +1,43 @@
+/* util.h: small shared helpers: files written atomically, paths, hashes, clocks */
+#ifndef BHL_COMMON_UTIL_H
+#define BHL_COMMON_UTIL_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#define BHL_ARRAY_LEN(a) (sizeof(a) / sizeof((a)[0]))
+
+/* a file written under a temporary name and renamed into place on commit */
+typedef struct bhl_afile {
+    FILE *f;
+    char path[1024];
+    char tmp[1040];
+} bhl_afile;
+
+/* open `path` for writing through a temporary sibling; 0 or -1 (errno set) */
+int bhl_afile_open(bhl_afile *a, const char *path);
+/* flush, fsync-free close and rename into place; 0 or -1 (errno set; the temporary is removed) */
+int bhl_afile_commit(bhl_afile *a);
+/* discard the temporary */
+void bhl_afile_abort(bhl_afile *a);
+
+/* directory part of a path ("." when none) and joining relative paths onto a directory */
+void bhl_path_dir(const char *path, char *dir, size_t n);
+/* `rel` relative to the directory of `base_file`, unless `rel` is absolute */
+void bhl_path_relative_to(const char *base_file, const char *rel, char *out, size_t n);
+/* mkdir -p; 0 or -1 */
+int bhl_mkdirs(const char *dir);
+/* rm -rf of a directory we created; 0 or -1 */
+int bhl_rmtree(const char *dir);
+
+/* SHA-256 of a file's bytes as 64 hex digits (+NUL); 0 or -1 */
+int bhl_sha256_file(const char *path, char hex[65]);
+void bhl_sha256_hex(const void *data, size_t len, char hex[65]);
+/* CRC-32 (IEEE 802.3, as zlib's crc32) */
+uint32_t bhl_crc32(uint32_t crc, const void *data, size_t len);
+
+/* monotonic clock, seconds */
+double bhl_now(void);
+
+#endif

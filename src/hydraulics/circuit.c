@@ -1,0 +1,433 @@
+/* circuit.c: the loader circuit of thesis Fig. 2.1 / 2.19 as a stiff ODE system.
+ *
+ * States: 18 node pressures (bhl_node) and the engine speed.  Every node is a fluid volume
+ * (chamber law q = V/E(p) dp/dt + dV/dt, eq. 2.22-2.25); every other element is resistive and
+ * connects two nodes or a node and the tank:
+ *
+ *   engine -> pump -> [pump hose: tube - chamber - tube] -> valve inlet -+-> main relief -> tank
+ *   inlet -> load-hold check -> lift P gallery -> P->A / P->B -> lift ports A, B
+ *   inlet -> lift centre lands (P->T1, P->T2 in series) -> carry-over = bucket inlet
+ *   carry-over -> load-hold check -> bucket P gallery -> P->A / P->B -> bucket ports A, B
+ *   carry-over -> bucket centre lands -> tank;  A->T, B->T of both sections -> tank
+ *   each port: anti-shock valve -> tank, anti-cavitation check tank -> port,
+ *              [hose: tube - chamber - tube] -> cylinder chamber
+ */
+#include "bhl/hydraulics.h"
+#include "hydraulics/integrator.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define N_STATE (BHL_N_COUNT + 1) /* pressures + engine speed */
+#define S_SPEED BHL_N_COUNT
+
+/* quadratures */
+enum { Q_PUMP, Q_LEAK, Q_RELIEF, Q_ARV, Q_ANTICAV, Q_TANK, Q_E_RELIEF, Q_W_ENGINE, N_QUAD };
+
+static const char *const node_names[BHL_N_COUNT] = {
+    "pump", "pump_hose", "inlet", "lift_p", "carry_over", "bucket_p",
+    "lift_a", "lift_a_hose", "lift_head", "lift_b", "lift_b_hose", "lift_rod",
+    "bucket_a", "bucket_a_hose", "bucket_head", "bucket_b", "bucket_b_hose", "bucket_rod",
+};
+
+const char *bhl_node_name(int node)
+{
+    return node >= 0 && node < BHL_N_COUNT ? node_names[node] : "?";
+}
+
+/* every element flow at one instant (m^3/s, positive in the direction named) */
+typedef struct flows {
+    double pump_disp, pump_leak, pump_out;       /* D w, leakage, delivered */
+    double hose_p1, hose_p2;                     /* pump -> hose -> inlet */
+    double relief;                               /* inlet -> tank */
+    double lh[2], byp[2];                        /* load-hold check, centre lands (lift, bucket) */
+    double pa[2], pb[2], at[2], bt[2];           /* work passages */
+    double arv[4], acv[4];                       /* per port: A lift, B lift, A bucket, B bucket */
+    double h1[4], h2[4];                         /* port -> hose -> chamber */
+    double dv[4];                                /* chamber volume rates: head, rod, head, rod */
+    double vol[4];                               /* chamber volumes */
+    double engine_torque, pump_torque;
+} flows;
+
+struct bhl_circuit {
+    const bhl_model *m;
+    bhl_integrator *it;
+    bhl_solver_opts opts;
+    double t;                 /* time reached */
+    double y[N_STATE];        /* state at t */
+    double q[N_QUAD];         /* quadratures at t */
+    double vol_fixed[BHL_N_COUNT]; /* volumes of the fixed nodes (chambers: 0) */
+    double next_restart;      /* time of the next integrator restart */
+    /* inputs over the current step */
+    double t0, h;
+    bhl_circuit_input u0, u1;
+    bhl_circuit_output out;
+    char error[512];
+};
+
+/* inputs at time t inside the current step */
+static void inputs_at(const bhl_circuit *c, double t, double *thr, double *xl, double *xb,
+                      double *cx)
+{
+    double s = c->h > 0 ? (t - c->t0) / c->h : 0.0;
+    if (s < 0) s = 0;
+    if (s > 1) s = 1;
+    double stroke = c->m->hyd.spool_stroke;
+    *thr = c->u0.throttle + (c->u1.throttle - c->u0.throttle) * s;
+    double l = c->u0.spool_lift + (c->u1.spool_lift - c->u0.spool_lift) * s;
+    double b = c->u0.spool_bucket + (c->u1.spool_bucket - c->u0.spool_bucket) * s;
+    /* spool input saturated to the stroke (§2.3) */
+    *xl = fmax(-stroke, fmin(stroke, l));
+    *xb = fmax(-stroke, fmin(stroke, b));
+    /* cylinders: moving at the start velocity from the start position */
+    cx[0] = c->u0.x_lift + c->u0.v_lift * (t - c->t0);
+    cx[1] = c->u0.x_bucket + c->u0.v_bucket * (t - c->t0);
+}
+
+/* one valve section's element flows */
+static void section_flows(const bhl_hydraulics *h, const bhl_valve_section *s, int k, double x,
+                          double p_in, double p_gal, double p_next, double p_a, double p_b,
+                          double pt, flows *F)
+{
+    const bhl_orifice_law *o = &h->orifice;
+    const bhl_fluid *fl = &h->fluid;
+    F->lh[k] = bhl_pvalve_flow(&s->load_hold, o, fl, p_in - p_gal);
+    double a_byp = bhl_series_area(bhl_passage_area(&s->bypass_1, x),
+                                   bhl_passage_area(&s->bypass_2, x));
+    F->byp[k] = bhl_orifice_flow(o, fl, a_byp, p_in - p_next);
+    F->pa[k] = bhl_orifice_flow(o, fl, bhl_passage_area(&s->p_a, x), p_gal - p_a);
+    F->pb[k] = bhl_orifice_flow(o, fl, bhl_passage_area(&s->p_b, x), p_gal - p_b);
+    F->at[k] = bhl_orifice_flow(o, fl, bhl_passage_area(&s->a_t, x), p_a - pt);
+    F->bt[k] = bhl_orifice_flow(o, fl, bhl_passage_area(&s->b_t, x), p_b - pt);
+}
+
+/* one cylinder port: port valves and the hose to the chamber */
+static void port_flows(const bhl_hydraulics *h, const bhl_pvalve *arv, const bhl_pvalve *acv,
+                       const bhl_line *line, int k, double p_port, double p_hose, double p_ch,
+                       double pt, flows *F)
+{
+    const bhl_orifice_law *o = &h->orifice;
+    const bhl_fluid *fl = &h->fluid;
+    F->arv[k] = bhl_pvalve_flow(arv, o, fl, p_port - pt);
+    F->acv[k] = bhl_pvalve_flow(acv, o, fl, pt - p_port);
+    F->h1[k] = bhl_tube_flow(line, fl, 0.5 * line->length, p_port - p_hose);
+    F->h2[k] = bhl_tube_flow(line, fl, 0.5 * line->length, p_hose - p_ch);
+}
+
+/* chamber volume and its rate; a floor keeps an over-travelling stop from emptying it */
+static void chamber(double dead, double area, double len, double rate, double *vol, double *dv)
+{
+    double v = dead + area * len;
+    double floor_v = 0.1 * dead;
+    *vol = v > floor_v ? v : floor_v;
+    *dv = v > floor_v ? area * rate : 0.0;
+}
+
+static void compute_flows(const bhl_circuit *c, double t, const double *y, flows *F)
+{
+    const bhl_hydraulics *h = &c->m->hyd;
+    const bhl_fluid *fl = &h->fluid;
+    const double *p = y;
+    double pt = h->tank_pressure;
+    double thr, xl, xb, cx[2];
+    inputs_at(c, t, &thr, &xl, &xb, cx);
+
+    /* engine and pump, eq. 2.1-2.4 */
+    double w = y[S_SPEED];
+    double dp_pump = p[BHL_N_PUMP] - pt;
+    F->engine_torque = bhl_engine_torque(&h->engine, w, thr);
+    F->pump_torque = bhl_pump_torque(&h->pump, dp_pump);
+    F->pump_disp = h->pump.displacement * w;
+    F->pump_leak = h->pump.k_leak * dp_pump;
+    F->pump_out = F->pump_disp - F->pump_leak;
+
+    /* pump hose and main relief */
+    const bhl_line *ph = &h->pump_line;
+    F->hose_p1 = bhl_tube_flow(ph, fl, 0.5 * ph->length, p[BHL_N_PUMP] - p[BHL_N_PUMP_HOSE]);
+    F->hose_p2 = bhl_tube_flow(ph, fl, 0.5 * ph->length, p[BHL_N_PUMP_HOSE] - p[BHL_N_INLET]);
+    F->relief = bhl_pvalve_flow(&h->main_relief, &h->orifice, fl, p[BHL_N_INLET] - pt);
+
+    /* the two sections in series: lift first, its carry-over feeds the bucket section */
+    section_flows(h, &h->lift_valve, 0, xl, p[BHL_N_INLET], p[BHL_N_LIFT_P], p[BHL_N_CARRY],
+                  p[BHL_N_LIFT_A], p[BHL_N_LIFT_B], pt, F);
+    section_flows(h, &h->bucket_valve, 1, xb, p[BHL_N_CARRY], p[BHL_N_BUCKET_P], pt,
+                  p[BHL_N_BUCKET_A], p[BHL_N_BUCKET_B], pt, F);
+
+    /* ports, hoses */
+    const bhl_cylinder *L = &h->lift, *B = &h->bucket;
+    port_flows(h, &L->arv_head, &L->anticav_head, &L->head_line, 0, p[BHL_N_LIFT_A],
+               p[BHL_N_LIFT_A_HOSE], p[BHL_N_LIFT_HEAD], pt, F);
+    port_flows(h, &L->arv_rod, &L->anticav_rod, &L->rod_line, 1, p[BHL_N_LIFT_B],
+               p[BHL_N_LIFT_B_HOSE], p[BHL_N_LIFT_ROD], pt, F);
+    port_flows(h, &B->arv_head, &B->anticav_head, &B->head_line, 2, p[BHL_N_BUCKET_A],
+               p[BHL_N_BUCKET_A_HOSE], p[BHL_N_BUCKET_HEAD], pt, F);
+    port_flows(h, &B->arv_rod, &B->anticav_rod, &B->rod_line, 3, p[BHL_N_BUCKET_B],
+               p[BHL_N_BUCKET_B_HOSE], p[BHL_N_BUCKET_ROD], pt, F);
+
+    /* cylinder chambers, eq. 2.25: head V_dead + A x, rod V_dead + A (stroke - x) */
+    chamber(L->dead_head, L->area_head, cx[0], c->u0.v_lift, &F->vol[0], &F->dv[0]);
+    chamber(L->dead_rod, L->area_rod, L->stroke - cx[0], -c->u0.v_lift, &F->vol[1], &F->dv[1]);
+    chamber(B->dead_head, B->area_head, cx[1], c->u0.v_bucket, &F->vol[2], &F->dv[2]);
+    chamber(B->dead_rod, B->area_rod, B->stroke - cx[1], -c->u0.v_bucket, &F->vol[3], &F->dv[3]);
+}
+
+/* net inflow of every node (m^3/s) */
+static void node_inflows(const flows *F, double *in)
+{
+    in[BHL_N_PUMP] = F->pump_out - F->hose_p1;
+    in[BHL_N_PUMP_HOSE] = F->hose_p1 - F->hose_p2;
+    in[BHL_N_INLET] = F->hose_p2 - F->relief - F->lh[0] - F->byp[0];
+    in[BHL_N_LIFT_P] = F->lh[0] - F->pa[0] - F->pb[0];
+    in[BHL_N_CARRY] = F->byp[0] - F->lh[1] - F->byp[1];
+    in[BHL_N_BUCKET_P] = F->lh[1] - F->pa[1] - F->pb[1];
+    in[BHL_N_LIFT_A] = F->pa[0] - F->at[0] - F->arv[0] + F->acv[0] - F->h1[0];
+    in[BHL_N_LIFT_A_HOSE] = F->h1[0] - F->h2[0];
+    in[BHL_N_LIFT_HEAD] = F->h2[0] - F->dv[0];
+    in[BHL_N_LIFT_B] = F->pb[0] - F->bt[0] - F->arv[1] + F->acv[1] - F->h1[1];
+    in[BHL_N_LIFT_B_HOSE] = F->h1[1] - F->h2[1];
+    in[BHL_N_LIFT_ROD] = F->h2[1] - F->dv[1];
+    in[BHL_N_BUCKET_A] = F->pa[1] - F->at[1] - F->arv[2] + F->acv[2] - F->h1[2];
+    in[BHL_N_BUCKET_A_HOSE] = F->h1[2] - F->h2[2];
+    in[BHL_N_BUCKET_HEAD] = F->h2[2] - F->dv[2];
+    in[BHL_N_BUCKET_B] = F->pb[1] - F->bt[1] - F->arv[3] + F->acv[3] - F->h1[3];
+    in[BHL_N_BUCKET_B_HOSE] = F->h1[3] - F->h2[3];
+    in[BHL_N_BUCKET_ROD] = F->h2[3] - F->dv[3];
+}
+
+static const int chamber_node[4] = {BHL_N_LIFT_HEAD, BHL_N_LIFT_ROD, BHL_N_BUCKET_HEAD,
+                                    BHL_N_BUCKET_ROD};
+
+static int rhs(double t, const double *y, double *ydot, void *user)
+{
+    bhl_circuit *c = user;
+    const bhl_hydraulics *h = &c->m->hyd;
+    flows F;
+    double in[BHL_N_COUNT];
+    compute_flows(c, t, y, &F);
+    node_inflows(&F, in);
+    /* chamber law: dp/dt = E(p) / V (q_in - dV/dt) */
+    for (int i = 0; i < BHL_N_COUNT; i++) {
+        double v = c->vol_fixed[i];
+        ydot[i] = bhl_fluid_bulk_modulus(&h->fluid, y[i]) / v * in[i];
+    }
+    for (int k = 0; k < 4; k++) {
+        int i = chamber_node[k];
+        ydot[i] = bhl_fluid_bulk_modulus(&h->fluid, y[i]) / F.vol[k] * in[i];
+    }
+    /* eq. 2.2: J dw/dt = T_E - T_P; the engine never falls below low idle */
+    double dw = (F.engine_torque - F.pump_torque) / h->engine.inertia;
+    if (y[S_SPEED] <= h->engine.low_idle && dw < 0) dw = 0;
+    ydot[S_SPEED] = dw;
+    for (int i = 0; i < N_STATE; i++)
+        if (!isfinite(ydot[i])) return 1;
+    return 0;
+}
+
+static int quad(double t, const double *y, double *qdot, void *user)
+{
+    bhl_circuit *c = user;
+    double pt = c->m->hyd.tank_pressure;
+    flows F;
+    compute_flows(c, t, y, &F);
+    qdot[Q_PUMP] = F.pump_disp;
+    qdot[Q_LEAK] = F.pump_leak;
+    qdot[Q_RELIEF] = F.relief;
+    qdot[Q_ARV] = F.arv[0] + F.arv[1] + F.arv[2] + F.arv[3];
+    qdot[Q_ANTICAV] = F.acv[0] + F.acv[1] + F.acv[2] + F.acv[3];
+    qdot[Q_TANK] = F.at[0] + F.bt[0] + F.at[1] + F.bt[1] + F.byp[1];
+    qdot[Q_E_RELIEF] = F.relief * (y[BHL_N_INLET] - pt);
+    qdot[Q_W_ENGINE] = F.engine_torque * y[S_SPEED];
+    return 0;
+}
+
+bhl_solver_opts bhl_solver_default(void)
+{
+    bhl_solver_opts o;
+    o.rtol = 1e-5;          /* field notes: 0.1 bar against an rtol-1e-9 reference */
+    o.atol_pressure = 100.0; /* 1 mbar */
+    o.atol_speed = 1e-4;
+    o.restart_interval = 0; /* 0: never */
+    o.max_steps = 20000;
+    return o;
+}
+
+/* fill the output block at the current time from the current state */
+static void update_outputs(bhl_circuit *c)
+{
+    const bhl_hydraulics *h = &c->m->hyd;
+    flows F;
+    compute_flows(c, c->t, c->y, &F);
+    bhl_circuit_output *o = &c->out;
+    o->t = c->t;
+    memcpy(o->p, c->y, sizeof o->p);
+    o->engine_speed = fmax(c->y[S_SPEED], h->engine.low_idle);
+    o->engine_torque = F.engine_torque;
+    o->pump_torque = F.pump_torque;
+    o->pump_flow = F.pump_out;
+    o->pump_leak = F.pump_leak;
+    o->relief_flow = F.relief;
+    o->arv_flow = F.arv[0] + F.arv[1] + F.arv[2] + F.arv[3];
+    o->anticav_flow = F.acv[0] + F.acv[1] + F.acv[2] + F.acv[3];
+    o->lift_head_flow = F.h2[0];
+    o->lift_rod_flow = F.h2[1];
+    o->bucket_head_flow = F.h2[2];
+    o->bucket_rod_flow = F.h2[3];
+    o->lift_force = c->y[BHL_N_LIFT_HEAD] * h->lift.area_head -
+                    c->y[BHL_N_LIFT_ROD] * h->lift.area_rod;
+    o->bucket_force = c->y[BHL_N_BUCKET_HEAD] * h->bucket.area_head -
+                      c->y[BHL_N_BUCKET_ROD] * h->bucket.area_rod;
+    o->vol_pump = c->q[Q_PUMP];
+    o->vol_leak = c->q[Q_LEAK];
+    o->vol_relief = c->q[Q_RELIEF];
+    o->vol_arv = c->q[Q_ARV];
+    o->vol_anticav = c->q[Q_ANTICAV];
+    o->vol_tank = c->q[Q_TANK];
+    o->energy_relief = c->q[Q_E_RELIEF];
+    o->energy_engine = c->q[Q_W_ENGINE];
+}
+
+bhl_circuit *bhl_circuit_create(const bhl_model *m, const bhl_circuit_init *init,
+                                const bhl_solver_opts *opts, char *err, size_t errlen)
+{
+    bhl_circuit *c = calloc(1, sizeof *c);
+    if (!c) {
+        snprintf(err, errlen, "circuit: out of memory");
+        return NULL;
+    }
+    const bhl_hydraulics *h = &m->hyd;
+    c->m = m;
+    c->opts = opts ? *opts : bhl_solver_default();
+    /* fixed node volumes: valve galleries, hose chambers (whole hose volume, §2.6) */
+    double vg_l = h->lift_valve.gallery_volume, vg_b = h->bucket_valve.gallery_volume;
+#define HOSE_VOL(l) (M_PI / 4.0 * (l).diameter * (l).diameter * (l).length)
+    c->vol_fixed[BHL_N_PUMP] = h->pump.outlet_volume;
+    c->vol_fixed[BHL_N_PUMP_HOSE] = HOSE_VOL(h->pump_line);
+    c->vol_fixed[BHL_N_INLET] = h->inlet_volume;
+    c->vol_fixed[BHL_N_LIFT_P] = vg_l;
+    c->vol_fixed[BHL_N_CARRY] = vg_b;
+    c->vol_fixed[BHL_N_BUCKET_P] = vg_b;
+    c->vol_fixed[BHL_N_LIFT_A] = vg_l;
+    c->vol_fixed[BHL_N_LIFT_B] = vg_l;
+    c->vol_fixed[BHL_N_BUCKET_A] = vg_b;
+    c->vol_fixed[BHL_N_BUCKET_B] = vg_b;
+    c->vol_fixed[BHL_N_LIFT_A_HOSE] = HOSE_VOL(h->lift.head_line);
+    c->vol_fixed[BHL_N_LIFT_B_HOSE] = HOSE_VOL(h->lift.rod_line);
+    c->vol_fixed[BHL_N_BUCKET_A_HOSE] = HOSE_VOL(h->bucket.head_line);
+    c->vol_fixed[BHL_N_BUCKET_B_HOSE] = HOSE_VOL(h->bucket.rod_line);
+#undef HOSE_VOL
+    /* chambers have variable volume; their entries stay 1 and are overwritten in the rhs */
+    for (int k = 0; k < 4; k++) c->vol_fixed[chamber_node[k]] = 1.0;
+
+    /* initial state: supply side at tank pressure, each port, hose and chamber at its trapped
+     * chamber pressure (the valve is closed at neutral) */
+    double pt = h->tank_pressure;
+    for (int i = 0; i < BHL_N_COUNT; i++) c->y[i] = pt;
+    c->y[BHL_N_LIFT_A] = c->y[BHL_N_LIFT_A_HOSE] = c->y[BHL_N_LIFT_HEAD] = init->p_lift_head;
+    c->y[BHL_N_LIFT_B] = c->y[BHL_N_LIFT_B_HOSE] = c->y[BHL_N_LIFT_ROD] = init->p_lift_rod;
+    c->y[BHL_N_BUCKET_A] = c->y[BHL_N_BUCKET_A_HOSE] = c->y[BHL_N_BUCKET_HEAD] =
+        init->p_bucket_head;
+    c->y[BHL_N_BUCKET_B] = c->y[BHL_N_BUCKET_B_HOSE] = c->y[BHL_N_BUCKET_ROD] =
+        init->p_bucket_rod;
+    c->y[S_SPEED] = init->engine_speed > 0 ? init->engine_speed : h->engine.low_idle;
+    c->u0.x_lift = c->u1.x_lift = init->x_lift;
+    c->u0.x_bucket = c->u1.x_bucket = init->x_bucket;
+
+    double atol[N_STATE];
+    for (int i = 0; i < BHL_N_COUNT; i++) atol[i] = c->opts.atol_pressure;
+    atol[S_SPEED] = c->opts.atol_speed;
+    char msg[256];
+    c->it = bhl_integrator_create(N_STATE, N_QUAD, rhs, quad, c, 0.0, c->y, c->q, c->opts.rtol,
+                                  atol, c->opts.max_steps, msg, sizeof msg);
+    if (!c->it) {
+        snprintf(err, errlen, "circuit: %s", msg);
+        free(c);
+        return NULL;
+    }
+    c->next_restart = c->opts.restart_interval > 0 ? c->opts.restart_interval : INFINITY;
+    update_outputs(c);
+    return c;
+}
+
+void bhl_circuit_destroy(bhl_circuit *c)
+{
+    if (!c) return;
+    bhl_integrator_destroy(c->it);
+    free(c);
+}
+
+int bhl_circuit_advance(bhl_circuit *c, const bhl_circuit_input *u0, const bhl_circuit_input *u1,
+                        double h)
+{
+    c->u0 = *u0;
+    c->u1 = *u1;
+    c->t0 = c->t;
+    c->h = h;
+    double t1 = c->t + h;
+    char msg[256];
+    if (bhl_integrator_advance(c->it, t1, c->y, c->q, msg, sizeof msg) != 0) {
+        snprintf(c->error, sizeof c->error, "hydraulic solver failed at t = %.6f s: %s", c->t,
+                 msg);
+        return BHL_ESOLVER;
+    }
+    c->t = t1;
+    for (int i = 0; i < N_STATE; i++) {
+        if (!isfinite(c->y[i])) {
+            snprintf(c->error, sizeof c->error, "non-finite %s at t = %.6f s",
+                     i < BHL_N_COUNT ? bhl_node_name(i) : "engine speed", c->t);
+            return BHL_ENONFINITE;
+        }
+    }
+    /* restart the integrator on a fixed time grid: its history is then a function of the
+     * state alone there, so a run resumed from a checkpoint repeats the original exactly */
+    if (c->t >= c->next_restart - 1e-12) {
+        if (bhl_integrator_reinit(c->it, c->t, c->y, c->q) != 0) {
+            snprintf(c->error, sizeof c->error, "integrator restart failed at t = %.6f s", c->t);
+            return BHL_ESOLVER;
+        }
+        c->next_restart += c->opts.restart_interval;
+    }
+    update_outputs(c);
+    return BHL_OK;
+}
+
+const bhl_circuit_output *bhl_circuit_out(const bhl_circuit *c)
+{
+    return &c->out;
+}
+
+const char *bhl_circuit_error(const bhl_circuit *c)
+{
+    return c->error;
+}
+
+void bhl_circuit_stats(const bhl_circuit *c, long *steps, long *rhs_evals, long *jacs)
+{
+    bhl_integrator_stats(c->it, steps, rhs_evals, jacs);
+}
+
+int bhl_circuit_state_size(void)
+{
+    return N_STATE + N_QUAD;
+}
+
+void bhl_circuit_get_state(const bhl_circuit *c, double *y)
+{
+    memcpy(y, c->y, sizeof c->y);
+    memcpy(y + N_STATE, c->q, sizeof c->q);
+}
+
+int bhl_circuit_set_state(bhl_circuit *c, double t, const double *y)
+{
+    memcpy(c->y, y, sizeof c->y);
+    memcpy(c->q, y + N_STATE, sizeof c->q);
+    c->t = t;
+    if (bhl_integrator_reinit(c->it, t, c->y, c->q) != 0) return BHL_ESOLVER;
+    if (c->opts.restart_interval > 0) {
+        double k = floor(t / c->opts.restart_interval + 1e-9) + 1.0;
+        c->next_restart = k * c->opts.restart_interval;
+    }
+    update_outputs(c);
+    return BHL_OK;
+}

@@ -1,0 +1,157 @@
+/* integrator.c: CVODES (SUNDIALS 6) BDF with a dense direct linear solver */
+#include "hydraulics/integrator.h"
+
+#include <cvodes/cvodes.h>
+#include <nvector/nvector_serial.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+struct bhl_integrator {
+    SUNContext ctx;
+    void *mem;
+    N_Vector y, q, atol;
+    SUNMatrix jac;
+    SUNLinearSolver ls;
+    int n, nq;
+    bhl_rhs_fn f;
+    bhl_quad_fn fq;
+    void *user;
+    char msg[256]; /* the solver's last error message */
+};
+
+static int rhs_tramp(realtype t, N_Vector y, N_Vector ydot, void *data)
+{
+    bhl_integrator *it = data;
+    return it->f(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), it->user);
+}
+
+static int quad_tramp(realtype t, N_Vector y, N_Vector qdot, void *data)
+{
+    bhl_integrator *it = data;
+    return it->fq(t, N_VGetArrayPointer(y), N_VGetArrayPointer(qdot), it->user);
+}
+
+/* keep the solver's messages instead of printing them */
+static void err_handler(int code, const char *module, const char *function, char *msg, void *data)
+{
+    bhl_integrator *it = data;
+    snprintf(it->msg, sizeof it->msg, "%s: %s", function, msg);
+}
+
+void bhl_integrator_destroy(bhl_integrator *it)
+{
+    if (!it) return;
+    if (it->mem) CVodeFree(&it->mem);
+    if (it->ls) SUNLinSolFree(it->ls);
+    if (it->jac) SUNMatDestroy(it->jac);
+    if (it->y) N_VDestroy(it->y);
+    if (it->q) N_VDestroy(it->q);
+    if (it->atol) N_VDestroy(it->atol);
+    if (it->ctx) SUNContext_Free(&it->ctx);
+    free(it);
+}
+
+bhl_integrator *bhl_integrator_create(int n, int nq, bhl_rhs_fn f, bhl_quad_fn fq, void *user,
+                                      double t0, const double *y0, const double *q0, double rtol,
+                                      const double *atol, long max_steps, char *err,
+                                      size_t errlen)
+{
+    bhl_integrator *it = calloc(1, sizeof *it);
+    if (!it) {
+        snprintf(err, errlen, "integrator: out of memory");
+        return NULL;
+    }
+    it->n = n;
+    it->nq = nq;
+    it->f = f;
+    it->fq = fq;
+    it->user = user;
+    const char *what = "context";
+    if (SUNContext_Create(NULL, &it->ctx) != 0) goto fail;
+    what = "vectors";
+    it->y = N_VNew_Serial(n, it->ctx);
+    it->atol = N_VNew_Serial(n, it->ctx);
+    if (!it->y || !it->atol) goto fail;
+    memcpy(N_VGetArrayPointer(it->y), y0, sizeof(double) * (size_t)n);
+    memcpy(N_VGetArrayPointer(it->atol), atol, sizeof(double) * (size_t)n);
+    what = "CVodeCreate";
+    it->mem = CVodeCreate(CV_BDF, it->ctx);
+    if (!it->mem) goto fail;
+    CVodeSetErrHandlerFn(it->mem, err_handler, it);
+    what = "CVodeInit";
+    if (CVodeInit(it->mem, rhs_tramp, t0, it->y) != CV_SUCCESS) goto fail;
+    if (CVodeSetUserData(it->mem, it) != CV_SUCCESS) goto fail;
+    if (CVodeSVtolerances(it->mem, rtol, it->atol) != CV_SUCCESS) goto fail;
+    what = "dense linear solver";
+    it->jac = SUNDenseMatrix(n, n, it->ctx);
+    if (!it->jac) goto fail;
+    it->ls = SUNLinSol_Dense(it->y, it->jac, it->ctx);
+    if (!it->ls) goto fail;
+    if (CVodeSetLinearSolver(it->mem, it->ls, it->jac) != CV_SUCCESS) goto fail;
+    if (CVodeSetMaxNumSteps(it->mem, max_steps) != CV_SUCCESS) goto fail;
+    if (nq > 0) {
+        what = "quadratures";
+        it->q = N_VNew_Serial(nq, it->ctx);
+        if (!it->q) goto fail;
+        memcpy(N_VGetArrayPointer(it->q), q0, sizeof(double) * (size_t)nq);
+        if (CVodeQuadInit(it->mem, quad_tramp, it->q) != CV_SUCCESS) goto fail;
+        if (CVodeSetQuadErrCon(it->mem, SUNFALSE) != CV_SUCCESS) goto fail;
+    }
+    return it;
+fail:
+    snprintf(err, errlen, "integrator: %s failed%s%s", what, it->msg[0] ? ": " : "", it->msg);
+    bhl_integrator_destroy(it);
+    return NULL;
+}
+
+int bhl_integrator_advance(bhl_integrator *it, double t1, double *y, double *q, char *err,
+                           size_t errlen)
+{
+    realtype tret = 0;
+    it->msg[0] = '\0';
+    if (CVodeSetStopTime(it->mem, t1) != CV_SUCCESS) {
+        snprintf(err, errlen, "cannot set the stop time: %s", it->msg);
+        return -1;
+    }
+    int flag = CVode(it->mem, t1, it->y, &tret, CV_NORMAL);
+    if (flag < 0) {
+        snprintf(err, errlen, "%s", it->msg[0] ? it->msg : CVodeGetReturnFlagName(flag));
+        return -1;
+    }
+    memcpy(y, N_VGetArrayPointer(it->y), sizeof(double) * (size_t)it->n);
+    if (it->nq > 0) {
+        if (CVodeGetQuad(it->mem, &tret, it->q) != CV_SUCCESS) {
+            snprintf(err, errlen, "cannot read the quadratures: %s", it->msg);
+            return -1;
+        }
+        memcpy(q, N_VGetArrayPointer(it->q), sizeof(double) * (size_t)it->nq);
+    }
+    return 0;
+}
+
+int bhl_integrator_reinit(bhl_integrator *it, double t0, const double *y0, const double *q0)
+{
+    memcpy(N_VGetArrayPointer(it->y), y0, sizeof(double) * (size_t)it->n);
+    if (CVodeReInit(it->mem, t0, it->y) != CV_SUCCESS) return -1;
+    if (it->nq > 0) {
+        memcpy(N_VGetArrayPointer(it->q), q0, sizeof(double) * (size_t)it->nq);
+        if (CVodeQuadReInit(it->mem, it->q) != CV_SUCCESS) return -1;
+    }
+    return 0;
+}
+
+void bhl_integrator_stats(const bhl_integrator *it, long *steps, long *rhs, long *jacs)
+{
+    long s = 0, r = 0, j = 0, rls = 0;
+    CVodeGetNumSteps(it->mem, &s);
+    CVodeGetNumRhsEvals(it->mem, &r);
+    CVodeGetNumJacEvals(it->mem, &j);
+    CVodeGetNumLinRhsEvals(it->mem, &rls);
+    if (steps) *steps = s;
+    if (rhs) *rhs = r + rls;
+    if (jacs) *jacs = j;
+}

@@ -1,0 +1,29 @@
+/* integrator.h: a stiff ODE integrator (CVODES BDF + dense direct solver) behind plain C types.
+ * The only user of SUNDIALS is integrator.c. */
+#ifndef BHL_HYDRAULICS_INTEGRATOR_H
+#define BHL_HYDRAULICS_INTEGRATOR_H
+
+#include <stddef.h>
+
+/* right-hand side: 0 ok, > 0 recoverable (retry with a smaller step), < 0 fatal */
+typedef int (*bhl_rhs_fn)(double t, const double *y, double *ydot, void *user);
+/* quadrature integrands: qdot from y (not error-controlled, not in the Newton system) */
+typedef int (*bhl_quad_fn)(double t, const double *y, double *qdot, void *user);
+
+typedef struct bhl_integrator bhl_integrator;
+
+bhl_integrator *bhl_integrator_create(int n, int nq, bhl_rhs_fn f, bhl_quad_fn fq, void *user,
+                                      double t0, const double *y0, const double *q0, double rtol,
+                                      const double *atol, long max_steps, char *err,
+                                      size_t errlen);
+void bhl_integrator_destroy(bhl_integrator *it);
+
+/* integrate to exactly t1 (the integrator keeps its history across calls); y and q receive the
+ * solution at t1.  0, or -1 with the solver's message in err. */
+int bhl_integrator_advance(bhl_integrator *it, double t1, double *y, double *q, char *err,
+                           size_t errlen);
+/* forget the history and restart from (t0, y0, q0) */
+int bhl_integrator_reinit(bhl_integrator *it, double t0, const double *y0, const double *q0);
+void bhl_integrator_stats(const bhl_integrator *it, long *steps, long *rhs, long *jacs);
+
+#endif

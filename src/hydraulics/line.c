@@ -1,0 +1,79 @@
+/* line.c: hose friction, resistive tube (thesis §2.6) */
+#include "bhl/hydraulics.h"
+
+#include <math.h>
+
+/* eq. 2.35, turbulent branch: Haaland, 1/sqrt(f) = -1.8 log10(6.9/Re + (r/(3.7 D))^1.11) */
+static double haaland(const bhl_line *l, double re)
+{
+    double h = -1.8 * log10(6.9 / re + pow(l->roughness / (3.7 * l->diameter), 1.11));
+    return 1.0 / (h * h);
+}
+
+double bhl_line_friction(const bhl_line *l, double re)
+{
+    /* eq. 2.35: laminar K_s/Re, linear blend between Re_L and Re_T, Haaland above */
+    if (re <= l->re_laminar) return l->shape_factor / re;
+    if (re >= l->re_turbulent) return haaland(l, re);
+    double fl = l->shape_factor / l->re_laminar, ft = haaland(l, l->re_turbulent);
+    return fl + (ft - fl) * (re - l->re_laminar) / (l->re_turbulent - l->re_laminar);
+}
+
+double bhl_tube_dp(const bhl_line *l, const bhl_fluid *f, double length, double q)
+{
+    /* eq. 2.33-2.34: dp = f (L + L_eq)/D rho/(2 A^2) q|q|, Re = q D / (A nu) (2.36) */
+    double area = M_PI / 4.0 * l->diameter * l->diameter;
+    double lt = length + l->eq_length;
+    double re = fabs(q) * l->diameter / (area * f->viscosity);
+    if (re <= l->re_laminar) /* K_s/Re q|q| is linear in q: no division by zero at rest */
+        return l->shape_factor * f->viscosity * lt * f->density / (2.0 * area * l->diameter *
+                                                                    l->diameter) * q;
+    return bhl_line_friction(l, re) * lt / l->diameter * f->density / (2.0 * area * area) * q *
+           fabs(q);
+}
+
+double bhl_tube_flow(const bhl_line *l, const bhl_fluid *f, double length, double dp)
+{
+    /* invert dp(q): with Re = q D/(A nu), dp = f(Re) Re^2 (L+L_eq) rho nu^2 / (2 D^3), so
+     * f(Re) Re^2 = Pi is solved for Re (f Re^2 increases with Re on every branch) */
+    double d = l->diameter, nu = f->viscosity;
+    double area = M_PI / 4.0 * d * d;
+    double lt = length + l->eq_length;
+    double pi = fabs(dp) * 2.0 * d * d * d / (f->density * nu * nu * lt);
+    double re;
+    if (pi <= l->shape_factor * l->re_laminar) {
+        re = pi / l->shape_factor; /* laminar: K_s Re = Pi */
+    } else {
+        double ft = haaland(l, l->re_turbulent);
+        if (pi <= ft * l->re_turbulent * l->re_turbulent) {
+            /* blend: (a + s Re) Re^2 = Pi, Newton from the laminar end (convex, increasing) */
+            double fl = l->shape_factor / l->re_laminar;
+            double s = (ft - fl) / (l->re_turbulent - l->re_laminar);
+            double a = fl - s * l->re_laminar;
+            re = l->re_turbulent;
+            for (int i = 0; i < 50; i++) {
+                double g = (a + s * re) * re * re - pi;
+                double dg = 2.0 * a * re + 3.0 * s * re * re;
+                double step = g / dg;
+                re -= step;
+                if (fabs(step) <= 1e-13 * re) break;
+            }
+        } else {
+            /* Haaland: Newton on ln(f Re^2) = ln Pi in u = ln Re, from the smooth-pipe guess */
+            double c = pow(l->roughness / (3.7 * d), 1.11);
+            re = sqrt(pi / 0.02);
+            for (int i = 0; i < 50; i++) {
+                double z = 6.9 / re + c;
+                double h = -1.8 * log10(z);             /* 1/sqrt(f) */
+                double dh = 1.8 / M_LN10 * (6.9 / re) / z; /* dh/d ln Re */
+                double g = 2.0 * log(re) - 2.0 * log(h) - log(pi);
+                double dg = 2.0 - 2.0 * dh / h;
+                double step = g / dg;
+                re *= exp(-step);
+                if (fabs(step) <= 1e-13) break;
+            }
+        }
+    }
+    double q = re * area * nu / d;
+    return dp >= 0 ? q : -q;
+}

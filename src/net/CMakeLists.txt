@@ -1,0 +1,1 @@
+# src/net: sources of the bhl library

@@ -1,0 +1,1 @@
+# src/physics: sources of the bhl library

@@ -1,0 +1,1 @@
+# src/render: sources of the bhl library

@@ -1,0 +1,12 @@
+/* model_load.h: the parts of machine-description loading split over files */
+#ifndef BHL_SIM_MODEL_LOAD_H
+#define BHL_SIM_MODEL_LOAD_H
+
+#include "bhl/model.h"
+#include "common/json.h"
+
+/* the "mechanism" object: bodies, joints, cylinders' place in the linkage, payload
+ * (model_mech.c); errors go to the reader */
+void bhl_model_load_mechanism(bhl_jobj *o, bhl_model *m);
+
+#endif

@@ -1,0 +1,15 @@
+# tests: every test is a ctest case; labels group them (unit, physics, scenario, render,
+# net, bad-input, fault, fuzz)
+function(bhl_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LABELS;ARGS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE bhl)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE BHL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_test(NAME ${name} COMMAND ${name} ${T_ARGS} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}")
+endfunction()
+
+foreach(area common hydraulics physics sim render net app)
+  add_subdirectory(${area})
+endforeach()
