@@ -189,6 +189,20 @@ typedef struct bhl_mechanism {
     double payload_inertia[6]; /* per kg of payload, about payload_cog: Ixx..Iyz, m^2 */
 } bhl_mechanism;
 
+/* ---------------------------------------------------------------- rendering */
+
+/* how the machine looks: materials of bodies and context meshes (the "render" block) */
+typedef struct bhl_render_def {
+    int present; /* the machine description has a "render" block */
+} bhl_render_def;
+
+/* ---------------------------------------------------------------- operator */
+
+/* operator station: lever -> spool mapping, idle throttle (the "operator" block) */
+typedef struct bhl_operator_def {
+    int present; /* the machine description has an "operator" block */
+} bhl_operator_def;
+
 /* ---------------------------------------------------------------- the machine */
 
 typedef struct bhl_model {
@@ -199,6 +213,8 @@ typedef struct bhl_model {
     int n_tagged[3];    /* parameters with provenance T, D, E */
     bhl_hydraulics hyd;
     bhl_mechanism mech;
+    bhl_render_def render;
+    bhl_operator_def op;
 } bhl_model;
 
 /* load and validate a machine description; NULL on error with "FILE: key.path: reason" in

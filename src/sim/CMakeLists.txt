@@ -1,2 +1,2 @@
 # src/sim: model loading, scenarios, lockstep co-simulation, recorders
-target_sources(bhl PRIVATE model.c model_mech.c)
+target_sources(bhl PRIVATE model.c model_mech.c model_render.c model_operator.c)

@@ -8,5 +8,9 @@
 /* the "mechanism" object: bodies, joints, cylinders' place in the linkage, payload
  * (model_mech.c); errors go to the reader */
 void bhl_model_load_mechanism(bhl_jobj *o, bhl_model *m);
+/* the "render" block: materials, context meshes' looks (model_render.c) */
+void bhl_model_load_render(bhl_jobj *o, bhl_model *m);
+/* the "operator" block: lever mapping (model_operator.c) */
+void bhl_model_load_operator(bhl_jobj *o, bhl_model *m);
 
 #endif
