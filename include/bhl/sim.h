@@ -1,0 +1,78 @@
+/* sim.h: the machine: hydraulic circuit and linkage in lockstep (thesis Fig. 3.7).
+ *
+ * Each exchange step h: the circuit advances with the cylinders' current extension and
+ * velocity -> pressure forces; friction and end stops act on the sliders; ODE steps; the new
+ * kinematics go back to the circuit.  Operator controls (throttle, spool positions) are applied
+ * at step boundaries and ramp linearly across a step from the previous value.
+ */
+#ifndef BHL_SIM_H
+#define BHL_SIM_H
+
+#include "bhl/hydraulics.h"
+#include "bhl/mech.h"
+#include "bhl/model.h"
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* operator controls at a step boundary (SI) */
+typedef struct bhl_controls {
+    double throttle;     /* 0..1 */
+    double spool_lift;   /* m, + raises the arm */
+    double spool_bucket; /* m, + extends the bucket cylinder */
+} bhl_controls;
+
+/* how a run starts */
+typedef struct bhl_sim_init {
+    double lift_ext;     /* initial lift cylinder extension, m */
+    double bucket_ext;   /* initial bucket cylinder extension, m */
+    double payload_kg;   /* payload in the bucket, kg */
+    double step;         /* exchange step h, s */
+    double engine_speed; /* rad/s; 0: low idle */
+    bhl_solver_opts solver;
+    bhl_mech_opts mech;
+} bhl_sim_init;
+
+/* defaults: the model's initial position, no payload, 1 ms, low idle */
+bhl_sim_init bhl_sim_default_init(const bhl_model *m);
+
+/* warning flags of the latest step */
+enum {
+    BHL_WARN_RELIEF = 1 << 0,     /* main relief open past cracking */
+    BHL_WARN_END_STOP = 1 << 1,   /* a cylinder at an end stop */
+    BHL_WARN_CAVITATION = 1 << 2, /* a chamber below atmospheric pressure */
+    BHL_WARN_WATCHDOG = 1 << 3,   /* (server) controls forced to neutral by the watchdog */
+    BHL_WARN_PAUSED = 1 << 4,     /* (server) simulation paused */
+};
+
+typedef struct bhl_sim_output {
+    double t;      /* s */
+    uint64_t step; /* steps taken */
+    bhl_controls controls;             /* applied at the end of the last step */
+    const bhl_circuit_output *hyd;     /* hydraulics at t */
+    const bhl_mech_output *mech;       /* mechanism at t */
+    unsigned warnings;                 /* BHL_WARN_* */
+} bhl_sim_output;
+
+typedef struct bhl_sim bhl_sim;
+
+bhl_sim *bhl_sim_create(const bhl_model *m, const bhl_sim_init *init, char *err, size_t errlen);
+void bhl_sim_destroy(bhl_sim *s);
+
+/* one exchange step to the given controls; BHL_OK, BHL_ESOLVER or BHL_ENONFINITE (message in
+ * bhl_sim_error, with a state dump in bhl_sim_dump) */
+int bhl_sim_step(bhl_sim *s, const bhl_controls *u);
+const bhl_sim_output *bhl_sim_out(const bhl_sim *s);
+const char *bhl_sim_error(const bhl_sim *s);
+
+/* back to the initial condition it was created with */
+int bhl_sim_reset(bhl_sim *s);
+
+/* initial chamber pressures from the static equilibrium of the initial position */
+typedef struct bhl_sim_static {
+    double p_lift_head, p_lift_rod, p_bucket_head, p_bucket_rod; /* Pa */
+    double f_lift, f_bucket;                                     /* N */
+} bhl_sim_static;
+const bhl_sim_static *bhl_sim_initial_statics(const bhl_sim *s);
+
+#endif
