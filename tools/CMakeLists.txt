@@ -1,1 +1,8 @@
-# tools: benchmarks, generators, designers
+# tools: benchmarks, generators, designers (each target is a small C program)
+function(bhl_tool name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE bhl)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+endfunction()
+
+bhl_tool(bench_circuit bench_circuit.c)

@@ -50,6 +50,8 @@ double bhl_pump_torque(const bhl_pump *p, double dp);               /* N m */
 double bhl_engine_full_torque(const bhl_engine *e, double speed);
 double bhl_engine_torque(const bhl_engine *e, double speed, double throttle);
 
+/* the derived constants of a hose (haaland_c, f_turbulent) from its parameters */
+void bhl_line_init(bhl_line *l);
 /* eq. 2.35-2.36: Darcy friction factor of a hose at Reynolds number re */
 double bhl_line_friction(const bhl_line *l, double re);
 /* eq. 2.33-2.34: pressure drop over a tube of `length` of this hose at flow q, Pa (signed) */
@@ -168,8 +170,14 @@ int bhl_circuit_advance(bhl_circuit *c, const bhl_circuit_input *u0, const bhl_c
 const bhl_circuit_output *bhl_circuit_out(const bhl_circuit *c);
 const char *bhl_circuit_error(const bhl_circuit *c);
 
+/* volume of a node at the end of the last step (chambers vary with the extension), m^3 */
+double bhl_circuit_node_volume(const bhl_circuit *c, int node);
+
 /* integrator statistics: internal steps, right-hand-side evaluations, Jacobians */
 void bhl_circuit_stats(const bhl_circuit *c, long *steps, long *rhs, long *jacs);
+
+/* one line of solver diagnostics (step counts, failures, last step, worst component) */
+void bhl_circuit_diagnose(const bhl_circuit *c, char *buf, size_t n);
 
 /* the continuous state, for checkpoints: n doubles (bhl_circuit_state_size) */
 int bhl_circuit_state_size(void);

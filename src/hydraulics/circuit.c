@@ -227,18 +227,41 @@ static int rhs(double t, const double *y, double *ydot, void *user)
 
 static int quad(double t, const double *y, double *qdot, void *user)
 {
+    /* only the flows across the circuit's boundary (pump, tank) and the engine's work */
     bhl_circuit *c = user;
-    double pt = c->m->hyd.tank_pressure;
-    flows F;
-    compute_flows(c, t, y, &F);
-    qdot[Q_PUMP] = F.pump_disp;
-    qdot[Q_LEAK] = F.pump_leak;
-    qdot[Q_RELIEF] = F.relief;
-    qdot[Q_ARV] = F.arv[0] + F.arv[1] + F.arv[2] + F.arv[3];
-    qdot[Q_ANTICAV] = F.acv[0] + F.acv[1] + F.acv[2] + F.acv[3];
-    qdot[Q_TANK] = F.at[0] + F.bt[0] + F.at[1] + F.bt[1] + F.byp[1];
-    qdot[Q_E_RELIEF] = F.relief * (y[BHL_N_INLET] - pt);
-    qdot[Q_W_ENGINE] = F.engine_torque * y[S_SPEED];
+    const bhl_hydraulics *h = &c->m->hyd;
+    const bhl_orifice_law *o = &h->orifice;
+    const bhl_fluid *fl = &h->fluid;
+    const double *p = y;
+    double pt = h->tank_pressure;
+    double thr, xl, xb, cx[2];
+    inputs_at(c, t, &thr, &xl, &xb, cx);
+    double w = y[S_SPEED];
+    qdot[Q_PUMP] = h->pump.displacement * w;
+    qdot[Q_LEAK] = h->pump.k_leak * (p[BHL_N_PUMP] - pt);
+    double relief = bhl_pvalve_flow(&h->main_relief, o, fl, p[BHL_N_INLET] - pt);
+    qdot[Q_RELIEF] = relief;
+    qdot[Q_E_RELIEF] = relief * (p[BHL_N_INLET] - pt);
+    qdot[Q_W_ENGINE] = bhl_engine_torque(&h->engine, w, thr) * w;
+    const bhl_cylinder *cyl[4] = {&h->lift, &h->lift, &h->bucket, &h->bucket};
+    static const int port[4] = {BHL_N_LIFT_A, BHL_N_LIFT_B, BHL_N_BUCKET_A, BHL_N_BUCKET_B};
+    double arv = 0, acv = 0;
+    for (int k = 0; k < 4; k++) {
+        const bhl_pvalve *a = k % 2 ? &cyl[k]->arv_rod : &cyl[k]->arv_head;
+        const bhl_pvalve *ac = k % 2 ? &cyl[k]->anticav_rod : &cyl[k]->anticav_head;
+        arv += bhl_pvalve_flow(a, o, fl, p[port[k]] - pt);
+        acv += bhl_pvalve_flow(ac, o, fl, pt - p[port[k]]);
+    }
+    qdot[Q_ARV] = arv;
+    qdot[Q_ANTICAV] = acv;
+    const bhl_valve_section *L = &h->lift_valve, *B = &h->bucket_valve;
+    double a_byp = bhl_series_area(bhl_passage_area(&B->bypass_1, xb),
+                                   bhl_passage_area(&B->bypass_2, xb));
+    qdot[Q_TANK] = bhl_orifice_flow(o, fl, bhl_passage_area(&L->a_t, xl), p[BHL_N_LIFT_A] - pt) +
+                   bhl_orifice_flow(o, fl, bhl_passage_area(&L->b_t, xl), p[BHL_N_LIFT_B] - pt) +
+                   bhl_orifice_flow(o, fl, bhl_passage_area(&B->a_t, xb), p[BHL_N_BUCKET_A] - pt) +
+                   bhl_orifice_flow(o, fl, bhl_passage_area(&B->b_t, xb), p[BHL_N_BUCKET_B] - pt) +
+                   bhl_orifice_flow(o, fl, a_byp, p[BHL_N_CARRY] - pt);
     return 0;
 }
 
@@ -402,9 +425,33 @@ const char *bhl_circuit_error(const bhl_circuit *c)
     return c->error;
 }
 
+double bhl_circuit_node_volume(const bhl_circuit *c, int node)
+{
+    for (int k = 0; k < 4; k++) {
+        if (chamber_node[k] != node) continue;
+        flows F;
+        compute_flows(c, c->t, c->y, &F);
+        return F.vol[k];
+    }
+    return node >= 0 && node < BHL_N_COUNT ? c->vol_fixed[node] : 0.0;
+}
+
 void bhl_circuit_stats(const bhl_circuit *c, long *steps, long *rhs_evals, long *jacs)
 {
     bhl_integrator_stats(c->it, steps, rhs_evals, jacs);
+}
+
+void bhl_circuit_diagnose(const bhl_circuit *c, char *buf, size_t n)
+{
+    bhl_integrator_diag d;
+    long steps = 0, nrhs = 0, jacs = 0;
+    bhl_integrator_diagnose(c->it, &d);
+    bhl_integrator_stats(c->it, &steps, &nrhs, &jacs);
+    snprintf(buf, n,
+             "steps %ld, rhs %ld, jacobians %ld, error-test fails %ld, convergence fails %ld, "
+             "last step %.3g s (order %d), worst local error in %s (%.3g)",
+             steps, nrhs, jacs, d.err_test_fails, d.conv_fails, d.h_last, d.order,
+             d.worst < BHL_N_COUNT ? bhl_node_name(d.worst) : "engine speed", d.worst_err);
 }
 
 int bhl_circuit_state_size(void)

@@ -155,3 +155,30 @@ void bhl_integrator_stats(const bhl_integrator *it, long *steps, long *rhs, long
     if (rhs) *rhs = r + rls;
     if (jacs) *jacs = j;
 }
+
+void bhl_integrator_diagnose(const bhl_integrator *it, bhl_integrator_diag *d)
+{
+    memset(d, 0, sizeof *d);
+    CVodeGetNumErrTestFails(it->mem, &d->err_test_fails);
+    CVodeGetNumNonlinSolvConvFails(it->mem, &d->conv_fails);
+    realtype h = 0;
+    CVodeGetLastStep(it->mem, &h);
+    d->h_last = h;
+    CVodeGetLastOrder(it->mem, &d->order);
+    /* the weighted local error, component by component (uses the y vector as scratch) */
+    N_Vector w = N_VClone(it->y), e = N_VClone(it->y);
+    if (w && e && CVodeGetErrWeights(it->mem, w) == CV_SUCCESS &&
+        CVodeGetEstLocalErrors(it->mem, e) == CV_SUCCESS) {
+        const double *pw = N_VGetArrayPointer(w), *pe = N_VGetArrayPointer(e);
+        for (int i = 0; i < it->n; i++) {
+            double v = pe[i] * pw[i];
+            if (v < 0) v = -v;
+            if (v > d->worst_err) {
+                d->worst_err = v;
+                d->worst = i;
+            }
+        }
+    }
+    if (w) N_VDestroy(w);
+    if (e) N_VDestroy(e);
+}

@@ -26,4 +26,15 @@ int bhl_integrator_advance(bhl_integrator *it, double t1, double *y, double *q, 
 int bhl_integrator_reinit(bhl_integrator *it, double t0, const double *y0, const double *q0);
 void bhl_integrator_stats(const bhl_integrator *it, long *steps, long *rhs, long *jacs);
 
+/* solver diagnostics: error-test and convergence failures, last step size and order, and the
+ * state component with the largest weighted local error estimate */
+typedef struct bhl_integrator_diag {
+    long err_test_fails, conv_fails;
+    double h_last;
+    int order;
+    int worst;        /* index of the worst component */
+    double worst_err; /* its weighted local error */
+} bhl_integrator_diag;
+void bhl_integrator_diagnose(const bhl_integrator *it, bhl_integrator_diag *d);
+
 #endif

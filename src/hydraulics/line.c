@@ -6,8 +6,14 @@
 /* eq. 2.35, turbulent branch: Haaland, 1/sqrt(f) = -1.8 log10(6.9/Re + (r/(3.7 D))^1.11) */
 static double haaland(const bhl_line *l, double re)
 {
-    double h = -1.8 * log10(6.9 / re + pow(l->roughness / (3.7 * l->diameter), 1.11));
+    double h = -1.8 * log10(6.9 / re + l->haaland_c);
     return 1.0 / (h * h);
+}
+
+void bhl_line_init(bhl_line *l)
+{
+    l->haaland_c = pow(l->roughness / (3.7 * l->diameter), 1.11);
+    l->f_turbulent = haaland(l, l->re_turbulent);
 }
 
 double bhl_line_friction(const bhl_line *l, double re)
@@ -15,7 +21,7 @@ double bhl_line_friction(const bhl_line *l, double re)
     /* eq. 2.35: laminar K_s/Re, linear blend between Re_L and Re_T, Haaland above */
     if (re <= l->re_laminar) return l->shape_factor / re;
     if (re >= l->re_turbulent) return haaland(l, re);
-    double fl = l->shape_factor / l->re_laminar, ft = haaland(l, l->re_turbulent);
+    double fl = l->shape_factor / l->re_laminar, ft = l->f_turbulent;
     return fl + (ft - fl) * (re - l->re_laminar) / (l->re_turbulent - l->re_laminar);
 }
 
@@ -44,7 +50,7 @@ double bhl_tube_flow(const bhl_line *l, const bhl_fluid *f, double length, doubl
     if (pi <= l->shape_factor * l->re_laminar) {
         re = pi / l->shape_factor; /* laminar: K_s Re = Pi */
     } else {
-        double ft = haaland(l, l->re_turbulent);
+        double ft = l->f_turbulent;
         if (pi <= ft * l->re_turbulent * l->re_turbulent) {
             /* blend: (a + s Re) Re^2 = Pi, Newton from the laminar end (convex, increasing) */
             double fl = l->shape_factor / l->re_laminar;
@@ -59,19 +65,22 @@ double bhl_tube_flow(const bhl_line *l, const bhl_fluid *f, double length, doubl
                 if (fabs(step) <= 1e-13 * re) break;
             }
         } else {
-            /* Haaland: Newton on ln(f Re^2) = ln Pi in u = ln Re, from the smooth-pipe guess */
-            double c = pow(l->roughness / (3.7 * d), 1.11);
-            re = sqrt(pi / 0.02);
-            for (int i = 0; i < 50; i++) {
-                double z = 6.9 / re + c;
-                double h = -1.8 * log10(z);             /* 1/sqrt(f) */
-                double dh = 1.8 / M_LN10 * (6.9 / re) / z; /* dh/d ln Re */
-                double g = 2.0 * log(re) - 2.0 * log(h) - log(pi);
-                double dg = 2.0 - 2.0 * dh / h;
+            /* Haaland in x = 1/sqrt(f): with s = sqrt(Pi) = Re sqrt(f), Re = s x and
+             * g(x) = x + 1.8 log10(6.9 / (s x) + c) = 0; one fixed-point step from the
+             * smooth-pipe value (the map contracts ~10x per step), then Newton */
+            double c = l->haaland_c;
+            double sq = sqrt(pi);
+            double x = -1.8 * log10(6.9 / (sq * 7.0) + c);
+            for (int i = 0; i < 20; i++) {
+                double u = 6.9 / (sq * x);
+                double z = u + c;
+                double g = x + 1.8 * log10(z);
+                double dg = 1.0 - 1.8 / M_LN10 * u / (x * z);
                 double step = g / dg;
-                re *= exp(-step);
-                if (fabs(step) <= 1e-13) break;
+                x -= step;
+                if (fabs(step) <= 1e-14 * x) break;
             }
+            re = sq * x;
         }
     }
     double q = re * area * nu / d;

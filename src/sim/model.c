@@ -50,6 +50,7 @@ static void load_line(bhl_jobj *parent, const char *key, bhl_line *l)
     if (!bhl_jreader_failed(o.r) && l->roughness >= l->diameter)
         bhl_jobj_fail(&o, "roughness_mm", "must be smaller than diameter_mm");
     bhl_jobj_end(&o);
+    bhl_line_init(l);
 }
 
 static void load_pvalve(bhl_jobj *parent, const char *key, bhl_pvalve *v)

@@ -1,1 +1,3 @@
-# tests/hydraulics
+# tests/hydraulics: component laws, the circuit against physics, bad machine files
+bhl_test(test_components SOURCES test_components.c LABELS "unit;hydraulics")
+bhl_test(test_circuit SOURCES test_circuit.c LABELS "physics;hydraulics")
