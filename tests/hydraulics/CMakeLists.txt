@@ -1,3 +1,4 @@
 # tests/hydraulics: component laws, the circuit against physics, bad machine files
 bhl_test(test_components SOURCES test_components.c LABELS "unit;hydraulics")
 bhl_test(test_circuit SOURCES test_circuit.c LABELS "physics;hydraulics")
+bhl_test(test_bad_machine SOURCES test_bad_machine.c LABELS "bad-input;hydraulics")

@@ -12,7 +12,7 @@
 static bhl_model *load(void)
 {
     char err[512];
-    bhl_model *m = bhl_model_load(BHL_SOURCE_DIR "/assets/machines/hmk102b.json", err, sizeof err);
+    bhl_model *m = bhl_model_load(getenv("BHL_TEST_MACHINE") ? getenv("BHL_TEST_MACHINE") : BHL_SOURCE_DIR "/assets/machines/hmk102b.json", err, sizeof err);
     if (!m) {
         fprintf(stderr, "%s\n", err);
         exit(1);
@@ -40,6 +40,7 @@ static void test_sealed_chamber(const bhl_model *m, double rtol, double tol)
     char err[512];
     bhl_solver_opts so = bhl_solver_default();
     so.rtol = rtol;
+    so.atol_pressure = rtol * 1e7; /* the same relative accuracy at ~100 bar */
     bhl_circuit_init init = {0};
     init.x_lift = 0.047;
     init.p_lift_head = 100e5;
@@ -147,6 +148,7 @@ static void test_volume_balance(const bhl_model *m, double rtol, double tol)
     char err[512];
     bhl_hbench_opts o = bhl_hbench_default(m);
     o.solver.rtol = rtol;
+    o.solver.atol_pressure = rtol * 1e7;
     balance b = {0};
     b.m = m;
     b.duration = o.duration;
