@@ -32,6 +32,9 @@ void bhl_kin_pin(const bhl_model *m, const bhl_pose *poses, int joint, int side,
 /* cylinder extension (m) at these poses: 0 = lift, 1 = bucket */
 double bhl_kin_extension(const bhl_model *m, const bhl_pose *poses, int cyl);
 
+/* largest joint-constraint residual at these poses (loop closure), m or rad */
+double bhl_kin_residual(const bhl_model *m, const bhl_pose *poses);
+
 /* degrees of freedom of the linkage (3 n_bodies - rank of the joint constraint Jacobian) */
 int bhl_kin_dof(const bhl_model *m);
 

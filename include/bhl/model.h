@@ -146,11 +146,15 @@ typedef struct bhl_body {
     double mass;       /* kg (both members of a mirrored pair) */
     double cog[2];     /* centre of gravity in the thesis frame, m */
     double angle;      /* angle of the body frame's x axis to the world x axis, rad */
-    double inertia[6]; /* about the COG in the body frame: Ixx Iyy Izz Ixy Ixz Iyz, kg m^2 */
-    int mirrored;      /* 1: a pair of members at z = +-track/2; 0: one body centred at z = 0 */
-    double z_offset;   /* of a mirrored member's mesh, m (its own centre to the pair's plane) */
-    char mesh[64];     /* STL file name in the mesh directory (one member) */
+    double inertia[6]; /* about the COG in the body frame: Ixx Iyy Izz Ixy Ixz Iyz, kg m^2 (tensor
+                        * elements: Ixy = -sum m x y; both members of a mirrored pair) */
+    int mirrored;      /* 1: a pair of mirror-image members at z = +-z_offset; 0: one body at z = 0 */
+    double z_offset;   /* mirrored: lateral offset of each member's COG from the machine's centre
+                        * plane, m (the renderer draws the member mesh at +z_offset and its mirror
+                        * image at -z_offset); 0 for a centred body */
+    char mesh[64];     /* STL file name in the mesh directory (one member, in its COG frame) */
     char mesh_sha256[65];
+    double member_mass; /* mass of one member (= mass for a centred body), kg */
 } bhl_body;
 
 typedef enum bhl_joint_type { BHL_REVOLUTE = 0, BHL_PRISMATIC = 1 } bhl_joint_type;
@@ -160,7 +164,10 @@ typedef struct bhl_joint {
     char name[BHL_NAME_LEN];
     bhl_joint_type type;
     int body[2];   /* indices into bodies; -1 is the chassis (ground) */
-    double pos[2]; /* revolute: pin centre at the initial position, m */
+    double pos[2]; /* revolute: pin centre at the initial position, m; prismatic: a point of the
+                    * slide axis at the initial position (the cylinder's base pin), m */
+    double axis[2]; /* prismatic: unit slide direction at the initial position (base pin -> rod
+                     * pin of the cylinder that uses it), -; revolute: 0 */
 } bhl_joint;
 
 /* a cylinder's place in the linkage */
@@ -171,11 +178,23 @@ typedef struct bhl_actuator {
     int slider_joint;        /* the prismatic joint between bore and rod */
     double closed_length;    /* pin-to-pin length at zero extension, m */
     double initial_extension;/* extension at the initial position, m */
+    double stroke;           /* extension range [0, stroke] (from the hydraulics block), m */
 } bhl_actuator;
+
+/* a static mesh drawn with the machine (chassis front frame, wheels, cab): not simulated */
+typedef struct bhl_static_mesh {
+    char name[BHL_NAME_LEN];
+    char mesh[64];        /* STL file name in the mesh directory */
+    char mesh_sha256[65];
+    double pos[3];        /* mesh origin in the thesis frame (z lateral), m */
+    double angle;         /* rotation of the mesh about z, rad */
+    int mirrored;         /* 1: drawn at pos and mirrored at (pos.x, pos.y, -pos.z) */
+} bhl_static_mesh;
 
 typedef struct bhl_mechanism {
     double gravity;    /* magnitude, acting in -y, m/s^2 */
-    double track;      /* lateral distance between the members of mirrored pairs, m */
+    double track;      /* lateral distance between the two lift cylinders (2 x lift bore
+                        * z_offset; each body has its own z_offset), m */
     double density;    /* steel, kg/m^3 (mass properties are derived from meshes at it) */
     int n_bodies;
     bhl_body bodies[BHL_MAX_BODIES];
@@ -187,6 +206,10 @@ typedef struct bhl_mechanism {
     /* a payload spread uniformly in the bucket: per kilogram, in the bucket's body frame */
     double payload_cog[2];     /* m */
     double payload_inertia[6]; /* per kg of payload, about payload_cog: Ixx..Iyz, m^2 */
+    double rated_payload;      /* rated payload of the thesis case study, kg */
+    /* static meshes drawn with the machine */
+    int n_context;
+    bhl_static_mesh context[BHL_MAX_STATIC];
 } bhl_mechanism;
 
 /* ---------------------------------------------------------------- rendering */

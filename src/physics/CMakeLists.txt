@@ -1,1 +1,2 @@
 # src/physics: sources of the bhl library
+target_sources(bhl PRIVATE kin.c massprops.c)

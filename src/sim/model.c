@@ -237,9 +237,7 @@ bhl_model *bhl_model_load(const char *path, char *err, size_t errlen)
         bhl_jobj_str(&root, "name", m->name, sizeof m->name);
         bhl_jobj_skip(&root, "source");
         if (!bhl_jobj_object(&root, "hydraulics", &sub)) load_hydraulics(&sub, &m->hyd);
-        if (bhl_jobj_has(&root, "mechanism") && !bhl_jobj_object(&root, "mechanism", &sub))
-            bhl_model_load_mechanism(&sub, m);
-        /* TODO(foundation): mechanism optional only until the linkage lands */
+        if (!bhl_jobj_object(&root, "mechanism", &sub)) bhl_model_load_mechanism(&sub, m);
         if (bhl_jobj_has(&root, "render") && !bhl_jobj_object(&root, "render", &sub))
             bhl_model_load_render(&sub, m);
         if (bhl_jobj_has(&root, "operator") && !bhl_jobj_object(&root, "operator", &sub))
