@@ -68,6 +68,18 @@ double bhl_cyl_friction_coulomb(const bhl_cylinder *c, double v, double pa, doub
  * (positive pushes the rod out: at the retracted stop) */
 double bhl_cyl_stop_force(const bhl_cylinder *c, double x, double v);
 
+/* the main relief's steady operating point at full throttle with all the pump's delivery over
+ * it (a cylinder held at its end stop): solved from the algebraic laws alone (engine governor
+ * droop = pump torque, pump delivery = relief flow, pump hose drop), independent of the circuit.
+ * p_inlet is the system pressure at the valve (thesis: 227 bar). */
+typedef struct bhl_relief_point {
+    double p_inlet, p_pump; /* Pa */
+    double speed;           /* engine speed, rad/s */
+    double torque;          /* engine = pump torque, N m */
+    double flow;            /* over the relief, m^3/s */
+} bhl_relief_point;
+int bhl_relief_operating_point(const bhl_model *m, bhl_relief_point *rp);
+
 /* ---------------------------------------------------------------- the circuit */
 
 /* node pressures of the loader circuit (the integrator's pressure states) */

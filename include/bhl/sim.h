@@ -45,6 +45,9 @@ enum {
     BHL_WARN_PAUSED = 1 << 4,     /* (server) simulation paused */
 };
 
+/* a cylinder chamber below this gauge pressure is flagged as cavitating, Pa */
+#define BHL_CAVITATION_GAUGE (-0.5e5)
+
 typedef struct bhl_sim_output {
     double t;      /* s */
     uint64_t step; /* steps taken */
@@ -64,6 +67,19 @@ void bhl_sim_destroy(bhl_sim *s);
 int bhl_sim_step(bhl_sim *s, const bhl_controls *u);
 const bhl_sim_output *bhl_sim_out(const bhl_sim *s);
 const char *bhl_sim_error(const bhl_sim *s);
+/* a multi-line dump of the state at the failure (pressures, speeds, poses, solver) */
+const char *bhl_sim_dump(const bhl_sim *s);
+/* wall time spent in the circuit and in the mechanism so far, s */
+void bhl_sim_wall_times(const bhl_sim *s, double *circuit, double *mech);
+
+/* set the controls the next step ramps from (the scenario's values at t = 0) */
+void bhl_sim_set_controls(bhl_sim *s, const bhl_controls *u);
+const bhl_model *bhl_sim_model(const bhl_sim *s);
+/* its two halves (read-only use: statistics, state) */
+const bhl_circuit *bhl_sim_circuit(const bhl_sim *s);
+const bhl_mech *bhl_sim_mech(const bhl_sim *s);
+/* the exchange step, s */
+double bhl_sim_step_size(const bhl_sim *s);
 
 /* back to the initial condition it was created with */
 int bhl_sim_reset(bhl_sim *s);

@@ -200,6 +200,17 @@ static void test_thesis_bench(const bhl_model *m)
     CHECK_REL(b.torque_end, 265.0, 0.05);
     /* all the pump's flow goes over the relief with the cylinder held at its stop */
     CHECK(b.relief_end * 60000 > 130.0);
+    /* and the dynamic run settles at the operating point the algebraic laws give alone */
+    bhl_relief_point rp;
+    CHECK(bhl_relief_operating_point(m, &rp) == 0);
+    printf("relief operating point (algebraic): inlet %.3f bar, pump %.3f bar, %.2f rpm, "
+           "%.2f N m, %.2f l/min\n",
+           rp.p_inlet / 1e5, rp.p_pump / 1e5, rp.speed * rpm, rp.torque, rp.flow * 60000);
+    CHECK_REL(b.p_pump_end, rp.p_pump, 1e-4);
+    /* the head side sees the system pressure less the load-hold check's cracking pressure */
+    CHECK_NEAR(b.head_end, rp.p_inlet - m->hyd.lift_valve.load_hold.p_crack, 0.05e5);
+    CHECK_REL(b.torque_end, rp.torque, 1e-3);
+    CHECK_REL(b.relief_end, rp.flow, 1e-3);
 }
 
 int main(void)

@@ -1,0 +1,81 @@
+/* run.h: running a scenario to completion and writing its outputs.
+ *
+ * A run writes into a temporary directory next to the output directory and swaps it into
+ * place only when everything succeeded: a failed or interrupted run never leaves a
+ * half-written output directory and leaves a previous one exactly as it was.
+ *
+ *   DIR/timeseries.csv   every signal at the scenario's sample rate, units in the header
+ *   DIR/summary.json     end-of-stroke time, peaks, pin loads against the static design loads,
+ *                        operator metrics, solver statistics, wall time
+ *   DIR/plots/NAME.png   the thesis' figures (gnuplot), unless disabled
+ */
+#ifndef BHL_RUN_H
+#define BHL_RUN_H
+
+#include "bhl/scenario.h"
+#include "bhl/sim.h"
+
+#include <signal.h>
+#include <stddef.h>
+#include <stdio.h>
+
+/* things a caller can do along the run (rendering frames, streaming) */
+typedef struct bhl_run_hooks {
+    void *user;
+    /* the temporary output directory exists; non-zero aborts the run with that status */
+    int (*start)(void *user, const char *tmp_dir, const bhl_sim *sim);
+    /* after every exchange step (and once at t = 0) */
+    int (*step)(void *user, const bhl_sim *sim);
+    /* the simulation ended well; write what else belongs in the directory */
+    int (*finish)(void *user, const char *tmp_dir, const bhl_sim *sim);
+} bhl_run_hooks;
+
+typedef struct bhl_run_opts {
+    const char *out_dir;        /* NULL: out/NAME */
+    double step;                /* > 0: override the scenario's exchange step, s */
+    int plots;                  /* 1: write plots (needs gnuplot) */
+    int progress;               /* 1: progress on stderr */
+    int keep_going_without_gnuplot; /* 1: skip the plots (with a note) when gnuplot is missing */
+    volatile sig_atomic_t *stop;/* set asynchronously (SIGINT) to interrupt */
+    const bhl_run_hooks *hooks;
+} bhl_run_opts;
+
+bhl_run_opts bhl_run_default_opts(void);
+
+/* what a run found; the same numbers are in summary.json */
+typedef struct bhl_run_result {
+    double wall_time;        /* s */
+    double realtime_factor;  /* simulated / wall time */
+    double end_of_stroke;    /* s, -1 when never reached */
+    double lift_start;       /* s, -1 when the piston never moved */
+    double max_lift_head_flow; /* m^3/s */
+    double final_engine_torque; /* N m */
+    double final_pump_pressure; /* Pa */
+    double system_pressure;  /* main relief at full pump flow (design statics), Pa */
+    int n_pins;
+    int pin_joint[BHL_MAX_JOINTS];   /* joint index of each pin */
+    double pin_static[BHL_MAX_JOINTS];/* N */
+    double pin_peak[BHL_MAX_JOINTS];  /* N */
+    double pin_peak_time[BHL_MAX_JOINTS]; /* s */
+    char out_dir[1024];      /* where the outputs are */
+} bhl_run_result;
+
+/* the timeseries.csv row format, shared by every writer (run, serve, drive, replay) */
+#define BHL_CSV_MAX_COLUMNS (64 + 2 * BHL_MAX_JOINTS)
+/* number of columns for this model; names receives the header names (with units) */
+int bhl_csv_columns(const bhl_model *m, char (*names)[48], int max);
+/* write the header line */
+int bhl_csv_header(FILE *f, const bhl_model *m);
+/* one row of values from the machine's outputs at time t */
+void bhl_csv_fill(const bhl_model *m, double t, const bhl_controls *u,
+                  const bhl_circuit_output *h, const bhl_mech_output *mo, unsigned warnings,
+                  double *row);
+/* write a row (fixed decimals per column); -1 on error */
+int bhl_csv_write(FILE *f, const bhl_model *m, const double *row);
+
+/* run it; BHL_OK, BHL_EINVAL, BHL_ESOLVER/BHL_ENONFINITE (simulation failure: err has the time
+ * and cause, dump the state), BHL_EIO, BHL_EINTR, BHL_EUNAVAIL */
+int bhl_run(const bhl_scenario *sc, const bhl_model *m, const bhl_run_opts *opts,
+            bhl_run_result *res, char *err, size_t errlen, char *dump, size_t dumplen);
+
+#endif

@@ -1,0 +1,69 @@
+/* scenario.h: a scenario file: which machine, how it starts, the operator's inputs over time,
+ * what to write.  docs/scenario-format.md describes the file; scenarios/ has examples. */
+#ifndef BHL_SCENARIO_H
+#define BHL_SCENARIO_H
+
+#include "bhl/hydraulics.h"
+
+#include <stddef.h>
+
+/* a piecewise-linear input in SI units, held after its last point (and before its first) */
+typedef struct bhl_series {
+    int n;
+    double *t; /* s, non-decreasing */
+    double *v;
+} bhl_series;
+
+double bhl_series_eval(const bhl_series *s, double t);
+
+/* camera of a render (scenario "render.camera"): thesis frame, m */
+typedef struct bhl_camera_def {
+    int set;           /* the scenario gave one */
+    double position[3];
+    double target[3];
+    double up[3];
+    double fov_deg;    /* vertical field of view */
+} bhl_camera_def;
+
+/* the scenario's "render" block: defaults of `bhlsim render` */
+typedef struct bhl_scenario_render {
+    int width, height; /* pixels */
+    double fps;        /* frames per simulated second */
+    int hud;           /* 1: draw the HUD */
+    bhl_camera_def camera;
+} bhl_scenario_render;
+
+typedef struct bhl_scenario {
+    char name[64];
+    char description[1024];
+    char path[1024];         /* the scenario file */
+    char machine_path[1024]; /* resolved relative to the scenario file */
+    char inputs_csv[1024];   /* resolved path of recorded inputs, "" when inline */
+    double duration;         /* s */
+    double step;             /* exchange step, s */
+    double payload_kg;
+    double lift_ext, bucket_ext; /* initial cylinder extensions, m */
+    double engine_speed;     /* initial engine speed, rad/s (0: low idle) */
+    bhl_series throttle;     /* 0..1 */
+    bhl_series spool_lift;   /* m */
+    bhl_series spool_bucket; /* m */
+    double sample_hz;        /* timeseries.csv rows per simulated second */
+    int has_solver;          /* the scenario overrides solver settings */
+    bhl_solver_opts solver;
+    bhl_scenario_render render;
+} bhl_scenario;
+
+/* limits on what a scenario may ask for */
+#define BHL_SCENARIO_MAX_POINTS 1000000 /* points per input (CSV rows) */
+#define BHL_SCENARIO_MAX_DURATION 86400.0
+
+/* load and validate a scenario; NULL with "FILE: key.path: reason" (or "FILE:LINE: reason"
+ * for an inputs CSV) in err */
+bhl_scenario *bhl_scenario_load(const char *path, char *err, size_t errlen);
+void bhl_scenario_free(bhl_scenario *s);
+
+/* checks that need the machine (spool travel within the valve's stroke); 0 or -1 + message */
+int bhl_scenario_check_machine(const bhl_scenario *s, const bhl_model *m, char *err,
+                               size_t errlen);
+
+#endif

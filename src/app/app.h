@@ -1,0 +1,41 @@
+/* app.h: shared pieces of the bhlsim command line (one file per verb: cmd_*.c) */
+#ifndef BHL_APP_APP_H
+#define BHL_APP_APP_H
+
+#include <signal.h>
+
+/* exit codes of every verb */
+enum {
+    APP_OK = 0,
+    APP_USAGE = 2,   /* bad input: arguments, files (one line FILE: key.path: reason) */
+    APP_SIM = 3,     /* simulation failure (time, cause, state dump) */
+    APP_IO = 4,      /* input/output error, missing facility */
+    APP_INTR = 130,  /* interrupted by SIGINT/SIGTERM */
+};
+
+/* a bhl_status as an exit code */
+int app_exit_code(int status);
+
+/* set by SIGINT/SIGTERM once app_catch_signals() ran */
+extern volatile sig_atomic_t app_stop;
+void app_catch_signals(void);
+
+/* stderr is a terminal (progress lines make sense) */
+int app_stderr_tty(void);
+
+/* "--name" matches arg; for options with a value the value is argv[++i] (NULL: missing) */
+int app_is(const char *arg, const char *name);
+/* parse a number option; 0 or -1 with the message printed */
+int app_number(const char *verb, const char *opt, const char *value, double lo, double hi,
+               double *out);
+
+/* the verbs */
+int cmd_run(int argc, char **argv);
+int cmd_check(int argc, char **argv);
+int cmd_render(int argc, char **argv);
+int cmd_serve(int argc, char **argv);
+int cmd_replay(int argc, char **argv);
+int cmd_drive(int argc, char **argv);
+int cmd_joystick(int argc, char **argv);
+
+#endif

@@ -1,0 +1,97 @@
+/* cmd_check.c: bhlsim check MACHINE */
+#include "app/app.h"
+
+#include "bhl/hydraulics.h"
+#include "bhl/kin.h"
+#include "bhl/model.h"
+
+#include <math.h>
+#include <stdio.h>
+
+static void help(FILE *f)
+{
+    fputs("usage: bhlsim check MACHINE\n"
+          "\n"
+          "Validates a machine description and prints what follows from it: provenance counts,\n"
+          "mass properties of every body, degrees of freedom, the static cylinder forces and pin\n"
+          "loads at the initial position, and the design loads (thesis eq. 5.1-5.3: the lift\n"
+          "cylinder fully extended at system pressure).\n"
+          "exit codes: 0 valid, 2 invalid (one line: FILE: key.path: reason)\n",
+          f);
+}
+
+static void print_pins(const bhl_model *m, const bhl_statics *s)
+{
+    printf("  %-22s %10s %10s %10s\n", "pin (on bodies[0])", "Fx kN", "Fy kN", "|F| kN");
+    for (int j = 0; j < m->mech.n_joints; j++) {
+        const bhl_joint *jt = &m->mech.joints[j];
+        if (jt->type != BHL_REVOLUTE) continue;
+        printf("  %-22s %10.3f %10.3f %10.3f\n", jt->name, s->pin[j][0] / 1e3, s->pin[j][1] / 1e3,
+               hypot(s->pin[j][0], s->pin[j][1]) / 1e3);
+    }
+}
+
+int cmd_check(int argc, char **argv)
+{
+    if (argc < 2 || app_is(argv[1], "--help") || app_is(argv[1], "-h")) {
+        help(argc < 2 ? stderr : stdout);
+        return argc < 2 ? APP_USAGE : APP_OK;
+    }
+    if (argc > 2) {
+        fprintf(stderr, "bhlsim check: one machine at a time\n");
+        return APP_USAGE;
+    }
+    char err[1024];
+    bhl_model *m = bhl_model_load(argv[1], err, sizeof err);
+    if (!m) {
+        fprintf(stderr, "%s\n", err);
+        return APP_USAGE;
+    }
+    printf("%s: valid (%s)\n", argv[1], m->name);
+    printf("  sha256 %s\n", m->sha256);
+    printf("  parameters: %d stated in the thesis [T], %d derived [D], %d estimated [E]\n",
+           m->n_tagged[0], m->n_tagged[1], m->n_tagged[2]);
+    const bhl_mechanism *me = &m->mech;
+    double total = 0;
+    printf("\nbodies (mass of both members for mirrored pairs):\n");
+    printf("  %-14s %9s %10s %10s %8s %10s\n", "body", "mass kg", "cog x mm", "cog y mm", "deg",
+           "Izz kg m2");
+    for (int i = 0; i < me->n_bodies; i++) {
+        const bhl_body *b = &me->bodies[i];
+        printf("  %-14s %9.2f %10.1f %10.1f %8.2f %10.3f%s\n", b->name, b->mass, b->cog[0] * 1e3,
+               b->cog[1] * 1e3, b->angle * 180 / M_PI, b->inertia[2], b->mirrored ? "  (pair)" : "");
+        total += b->mass;
+    }
+    printf("  %-14s %9.2f\n", "total", total);
+    printf("\ndegrees of freedom: %d\n", bhl_kin_dof(m));
+    bhl_pose poses[BHL_MAX_BODIES];
+    bhl_kin_initial(m, poses);
+    bhl_statics s;
+    int rc = APP_OK;
+    if (bhl_kin_statics(m, poses, 0.0, &s, err, sizeof err) == 0) {
+        printf("\nstatic equilibrium at the initial position (empty bucket):\n");
+        printf("  lift cylinder %.3f kN (head %.2f bar), bucket cylinder %.3f kN\n", s.f_lift / 1e3,
+               s.f_lift / m->hyd.lift.area_head / 1e5, s.f_bucket / 1e3);
+        print_pins(m, &s);
+    } else {
+        fprintf(stderr, "%s: statics: %s\n", argv[1], err);
+        rc = APP_USAGE;
+    }
+    bhl_relief_point rp;
+    if (rc == APP_OK && bhl_relief_operating_point(m, &rp) == 0 &&
+        bhl_kin_solve(m, m->hyd.lift.stroke, me->bucket.initial_extension, NULL, poses, err,
+                      sizeof err) == 0 &&
+        bhl_kin_statics_design(m, poses, 0.0, rp.p_inlet * m->hyd.lift.area_head, &s, err,
+                               sizeof err) == 0) {
+        printf("\nrelief operating point: %.2f bar at the valve, %.2f bar at the pump, %.0f rpm, "
+               "%.1f N m, %.1f l/min\n",
+               rp.p_inlet / 1e5, rp.p_pump / 1e5, rp.speed * 30 / M_PI, rp.torque,
+               rp.flow * 60000);
+        printf("design case (eq. 5.1-5.3): lift cylinder fully extended at %.1f bar = %.1f kN, "
+               "holding %.1f kN at the bucket\n",
+               rp.p_inlet / 1e5, rp.p_inlet * m->hyd.lift.area_head / 1e3, s.extra_load / 1e3);
+        print_pins(m, &s);
+    }
+    bhl_model_free(m);
+    return rc;
+}

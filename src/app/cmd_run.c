@@ -1,0 +1,100 @@
+/* cmd_run.c: bhlsim run SCENARIO */
+#include "app/app.h"
+
+#include "bhl/run.h"
+
+#include <stdio.h>
+#include <string.h>
+
+static void help(FILE *f)
+{
+    fputs("usage: bhlsim run SCENARIO [--out DIR] [--step S] [--no-plots] [--quiet]\n"
+          "\n"
+          "Simulates the scenario (machine, initial position, operator inputs) and writes\n"
+          "  DIR/timeseries.csv  every signal at the scenario's sample rate (units in the header)\n"
+          "  DIR/summary.json    end of stroke, peaks, pin loads vs static design loads, metrics\n"
+          "  DIR/plots/*.png     the thesis' figures (needs gnuplot)\n"
+          "DIR defaults to out/NAME (NAME from the scenario).  The directory is written under a\n"
+          "temporary name and swapped into place only when the run succeeded.\n"
+          "\n"
+          "  --out DIR     output directory\n"
+          "  --step S      exchange step in seconds (overrides the scenario's step_s)\n"
+          "  --no-plots    skip the plots\n"
+          "  --quiet       no progress or summary on stderr\n"
+          "\n"
+          "exit codes: 0 success, 2 bad input, 3 simulation failure, 4 I/O error, 130 interrupted\n",
+          f);
+}
+
+int cmd_run(int argc, char **argv)
+{
+    const char *scenario = NULL;
+    bhl_run_opts opts = bhl_run_default_opts();
+    int quiet = 0;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (app_is(a, "--help") || app_is(a, "-h")) {
+            help(stdout);
+            return APP_OK;
+        } else if (app_is(a, "--out")) {
+            if (++i >= argc) {
+                fprintf(stderr, "bhlsim run: --out needs a directory\n");
+                return APP_USAGE;
+            }
+            opts.out_dir = argv[i];
+        } else if (app_is(a, "--step")) {
+            if (app_number("run", "--step", i + 1 < argc ? argv[++i] : NULL, 1e-5, 0.01,
+                           &opts.step))
+                return APP_USAGE;
+        } else if (app_is(a, "--no-plots")) {
+            opts.plots = 0;
+        } else if (app_is(a, "--quiet")) {
+            quiet = 1;
+        } else if (a[0] == '-') {
+            fprintf(stderr, "bhlsim run: unknown option \"%s\" (bhlsim run --help)\n", a);
+            return APP_USAGE;
+        } else if (!scenario) {
+            scenario = a;
+        } else {
+            fprintf(stderr, "bhlsim run: one scenario at a time (also got \"%s\")\n", a);
+            return APP_USAGE;
+        }
+    }
+    if (!scenario) {
+        help(stderr);
+        return APP_USAGE;
+    }
+    char err[1024];
+    bhl_scenario *sc = bhl_scenario_load(scenario, err, sizeof err);
+    if (!sc) {
+        fprintf(stderr, "%s\n", err);
+        return APP_USAGE;
+    }
+    bhl_model *m = bhl_model_load(sc->machine_path, err, sizeof err);
+    if (!m) {
+        fprintf(stderr, "%s\n", err);
+        bhl_scenario_free(sc);
+        return APP_USAGE;
+    }
+    app_catch_signals();
+    opts.stop = &app_stop;
+    opts.progress = !quiet && app_stderr_tty();
+    bhl_run_result res;
+    static char dump[4096];
+    int rc = bhl_run(sc, m, &opts, &res, err, sizeof err, dump, sizeof dump);
+    if (rc != BHL_OK) {
+        fprintf(stderr, "bhlsim run: %s\n", err);
+        if (dump[0]) fprintf(stderr, "state at the failure:\n%s", dump);
+    } else if (!quiet) {
+        fprintf(stderr, "%s: %.1f s simulated in %.2f s (%.1fx real time) -> %s/\n", sc->name,
+                sc->duration, res.wall_time, res.realtime_factor, res.out_dir);
+        if (res.end_of_stroke >= 0)
+            fprintf(stderr, "  lift starts %.2f s, end of stroke %.2f s, max head flow %.1f l/min\n",
+                    res.lift_start, res.end_of_stroke, res.max_lift_head_flow * 60000);
+        fprintf(stderr, "  final pump pressure %.1f bar, engine torque %.1f N m\n",
+                res.final_pump_pressure / 1e5, res.final_engine_torque);
+    }
+    bhl_model_free(m);
+    bhl_scenario_free(sc);
+    return app_exit_code(rc);
+}

@@ -1,0 +1,114 @@
+/* main.c: bhlsim, the command line: dispatch to a verb */
+#include "app/app.h"
+
+#include "bhl/bhl.h"
+
+#include <errno.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+volatile sig_atomic_t app_stop = 0;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    app_stop = 1;
+}
+
+void app_catch_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+}
+
+int app_stderr_tty(void)
+{
+    return isatty(STDERR_FILENO);
+}
+
+int app_is(const char *arg, const char *name)
+{
+    return strcmp(arg, name) == 0;
+}
+
+int app_number(const char *verb, const char *opt, const char *value, double lo, double hi,
+               double *out)
+{
+    if (!value) {
+        fprintf(stderr, "bhlsim %s: %s needs a value\n", verb, opt);
+        return -1;
+    }
+    char *end;
+    errno = 0;
+    double v = strtod(value, &end);
+    if (end == value || *end || errno || !isfinite(v) || v < lo || v > hi) {
+        fprintf(stderr, "bhlsim %s: %s: must be a number in [%g, %g] (is \"%s\")\n", verb, opt,
+                lo, hi, value);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+int app_exit_code(int status)
+{
+    switch (status) {
+    case BHL_OK: return APP_OK;
+    case BHL_EINVAL:
+    case BHL_EVERSION: return APP_USAGE;
+    case BHL_ESOLVER:
+    case BHL_ENONFINITE: return APP_SIM;
+    case BHL_EINTR: return APP_INTR;
+    default: return APP_IO;
+    }
+}
+
+static const struct verb {
+    const char *name;
+    int (*fn)(int, char **);
+    const char *what;
+} verbs[] = {
+    {"run", cmd_run, "simulate a scenario: timeseries.csv, summary.json, plots"},
+    {"check", cmd_check, "validate a machine description; mass properties, DOF, static loads"},
+    {"render", cmd_render, "simulate (or re-render a run) to PNG frames and video.mp4"},
+    {"serve", cmd_serve, "real-time back end for a training simulator (UDP)"},
+    {"replay", cmd_replay, "reproduce a recorded session offline, bit-exactly"},
+    {"drive", cmd_drive, "play a scenario's inputs against a running server"},
+    {"joystick", cmd_joystick, "drive a running server from a joystick or the keyboard"},
+};
+
+static void usage(FILE *f)
+{
+    fprintf(f, "bhlsim %s: simulator back end for the loader of a backhoe-loader\n\n",
+            BHL_VERSION_STRING);
+    fprintf(f, "usage: bhlsim VERB [options]   (bhlsim VERB --help for each)\n\n");
+    for (size_t i = 0; i < sizeof verbs / sizeof verbs[0]; i++)
+        fprintf(f, "  %-9s %s\n", verbs[i].name, verbs[i].what);
+    fprintf(f, "\nexit codes: 0 success, 2 bad input, 3 simulation failure, 4 I/O error,\n"
+               "            130 interrupted\n");
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2 || app_is(argv[1], "--help") || app_is(argv[1], "-h") ||
+        app_is(argv[1], "help")) {
+        usage(argc < 2 ? stderr : stdout);
+        return argc < 2 ? APP_USAGE : APP_OK;
+    }
+    if (app_is(argv[1], "--version")) {
+        printf("bhlsim %s\n", BHL_VERSION_STRING);
+        return APP_OK;
+    }
+    for (size_t i = 0; i < sizeof verbs / sizeof verbs[0]; i++)
+        if (app_is(argv[1], verbs[i].name)) return verbs[i].fn(argc - 1, argv + 1);
+    fprintf(stderr, "bhlsim: unknown verb \"%s\" (bhlsim --help lists them)\n", argv[1]);
+    return APP_USAGE;
+}

@@ -1,0 +1,169 @@
+/* plot.c: gnuplot behind one file: a script on gnuplot's stdin, no shell involved */
+#include "common/plot.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <signal.h>
+#include <spawn.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+extern char **environ;
+
+/* a gnuplot string literal: single quotes, with embedded ones doubled */
+static void quoted(FILE *f, const char *s)
+{
+    fputc('\'', f);
+    for (; s && *s; s++) {
+        if (*s == '\'') fputc('\'', f);
+        if (*s == '\n' || *s == '\r') continue;
+        fputc(*s, f);
+    }
+    fputc('\'', f);
+}
+
+static int find_gnuplot(char *path, size_t n)
+{
+    const char *p = getenv("PATH");
+    if (!p || !*p) p = "/usr/bin:/bin";
+    while (*p) {
+        const char *e = strchr(p, ':');
+        size_t len = e ? (size_t)(e - p) : strlen(p);
+        snprintf(path, n, "%.*s/gnuplot", (int)len, p);
+        if (access(path, X_OK) == 0) return 0;
+        p += len + (e ? 1 : 0);
+    }
+    return -1;
+}
+
+int bhl_plot_available(void)
+{
+    char path[1024];
+    return find_gnuplot(path, sizeof path) == 0;
+}
+
+/* the whole script */
+static void script(FILE *f, const bhl_plot *p, const char *out)
+{
+    int w = p->width > 0 ? p->width : 960, h = p->height > 0 ? p->height : 600;
+    fprintf(f, "set terminal pngcairo size %d,%d noenhanced font 'DejaVu Sans,11'\n", w,
+            h);
+    fputs("set output ", f);
+    quoted(f, out);
+    fputs("\nset datafile separator ','\nset grid\nset key top left box opaque\n", f);
+    fputs("set border lw 1.2\nset style line 1 lc rgb '#1f5fa8'\n", f);
+    if (p->title) {
+        fputs("set title ", f);
+        if (p->subtitle) {
+            /* two lines: the title, then the subtitle */
+            char buf[600];
+            snprintf(buf, sizeof buf, "%s\\n%s", p->title, p->subtitle);
+            fputc('"', f);
+            for (const char *c = buf; *c; c++)
+                if (*c != '"') fputc(*c, f);
+            fputc('"', f);
+        } else {
+            quoted(f, p->title);
+        }
+        fputc('\n', f);
+    }
+    if (p->xlabel) fputs("set xlabel ", f), quoted(f, p->xlabel), fputc('\n', f);
+    if (p->ylabel) fputs("set ylabel ", f), quoted(f, p->ylabel), fputc('\n', f);
+    if (isnan(p->xmax)) fprintf(f, "set xrange [%.9g:*]\n", p->xmin);
+    else if (p->xmax > p->xmin) fprintf(f, "set xrange [%.9g:%.9g]\n", p->xmin, p->xmax);
+    if (isnan(p->ymax)) fprintf(f, "set yrange [%.9g:*]\n", p->ymin);
+    else if (p->ymax > p->ymin) fprintf(f, "set yrange [%.9g:%.9g]\n", p->ymin, p->ymax);
+    if (p->equal_axes) fputs("set size ratio -1\n", f);
+    /* inline data blocks for array series */
+    for (int i = 0; i < p->n_series; i++) {
+        const bhl_plot_series *s = &p->series[i];
+        if (s->csv) continue;
+        fprintf(f, "$d%d << EOD\n", i);
+        for (int k = 0; k < s->n; k++) fprintf(f, "%.9g,%.9g\n", s->x[k], s->y[k]);
+        fputs("EOD\n", f);
+    }
+    fputs("plot ", f);
+    for (int i = 0; i < p->n_series; i++) {
+        const bhl_plot_series *s = &p->series[i];
+        if (i) fputs(", \\\n     ", f);
+        if (s->csv) {
+            quoted(f, s->csv);
+            fprintf(f, " skip 1 using ($%d*%.9g):($%d*%.9g)", s->xcol, s->xscale ? s->xscale : 1.0,
+                    s->ycol, s->yscale ? s->yscale : 1.0);
+        } else {
+            fprintf(f, "$d%d using 1:2", i);
+        }
+        fprintf(f, " with %s title ", s->style ? s->style : "lines lw 2");
+        quoted(f, s->title ? s->title : "");
+    }
+    fputc('\n', f);
+}
+
+int bhl_plot_write(const bhl_plot *p, const char *png, char *err, size_t errlen)
+{
+    char gp[1024];
+    if (find_gnuplot(gp, sizeof gp) != 0) {
+        snprintf(err, errlen, "gnuplot is not installed (Debian: apt-get install gnuplot-nox)");
+        return -1;
+    }
+    if (p->n_series < 1 || p->n_series > BHL_PLOT_MAX_SERIES) {
+        snprintf(err, errlen, "%s: a plot needs 1 to %d series", png, BHL_PLOT_MAX_SERIES);
+        return -1;
+    }
+    char tmp[1100];
+    snprintf(tmp, sizeof tmp, "%s.tmp%ld.png", png, (long)getpid());
+    int in[2];
+    if (pipe(in) != 0) {
+        snprintf(err, errlen, "%s: pipe: %s", png, strerror(errno));
+        return -1;
+    }
+    /* gnuplot reads the script on stdin; its own chatter goes to /dev/null */
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_adddup2(&fa, in[0], STDIN_FILENO);
+    posix_spawn_file_actions_addclose(&fa, in[1]);
+    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+    char *argv[] = {gp, NULL};
+    pid_t pid;
+    int e = posix_spawn(&pid, gp, &fa, NULL, argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    close(in[0]);
+    if (e != 0) {
+        close(in[1]);
+        snprintf(err, errlen, "%s: cannot start gnuplot: %s", png, strerror(e));
+        return -1;
+    }
+    /* a gnuplot that dies early must not kill us with SIGPIPE */
+    struct sigaction ign, old;
+    memset(&ign, 0, sizeof ign);
+    ign.sa_handler = SIG_IGN;
+    sigaction(SIGPIPE, &ign, &old);
+    FILE *f = fdopen(in[1], "w");
+    if (f) {
+        script(f, p, tmp);
+        fclose(f);
+    } else {
+        close(in[1]);
+    }
+    sigaction(SIGPIPE, &old, NULL);
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
+    struct stat st;
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || stat(tmp, &st) != 0 || st.st_size == 0) {
+        unlink(tmp);
+        snprintf(err, errlen, "%s: gnuplot failed", png);
+        return -1;
+    }
+    if (rename(tmp, png) != 0) {
+        snprintf(err, errlen, "%s: %s", png, strerror(errno));
+        unlink(tmp);
+        return -1;
+    }
+    return 0;
+}

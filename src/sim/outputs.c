@@ -1,0 +1,430 @@
+/* outputs.c: timeseries.csv, summary.json and plots of a run */
+#include "sim/outputs.h"
+
+#include "bhl/kin.h"
+#include "common/util.h"
+#include "net/metrics.h"
+#include "sim/plots.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* the piston "moves" once it is this far from where it started, m */
+#define MOVE_THRESHOLD_M 0.5e-3
+/* the end of the stroke is reached within this distance of the full stroke, m */
+#define EOS_TOLERANCE_M 1e-3
+
+#define RPM (30.0 / M_PI)
+#define LPM 60000.0
+
+/* the fixed columns: name (unit in the name) and printed decimals */
+static const struct column {
+    const char *name;
+    int decimals;
+} columns[] = {
+    {"t_s", 6},
+    {"throttle", 4},
+    {"lift_spool_mm", 4},
+    {"bucket_spool_mm", 4},
+    {"engine_speed_rpm", 3},
+    {"engine_torque_Nm", 3},
+    {"pump_torque_Nm", 3},
+    {"pump_pressure_bar", 4},
+    {"pump_flow_lpm", 3},
+    {"relief_flow_lpm", 3},
+    {"inlet_pressure_bar", 4},
+    {"lift_head_pressure_bar", 4},
+    {"lift_rod_pressure_bar", 4},
+    {"lift_head_flow_lpm", 3},
+    {"lift_rod_flow_lpm", 3},
+    {"lift_extension_mm", 4},
+    {"lift_velocity_mm_per_s", 4},
+    {"lift_force_kN", 4},
+    {"lift_friction_kN", 4},
+    {"lift_stop_kN", 4},
+    {"bucket_head_pressure_bar", 4},
+    {"bucket_rod_pressure_bar", 4},
+    {"bucket_head_flow_lpm", 3},
+    {"bucket_rod_flow_lpm", 3},
+    {"bucket_extension_mm", 4},
+    {"bucket_velocity_mm_per_s", 4},
+    {"bucket_force_kN", 4},
+    {"bucket_friction_kN", 4},
+    {"bucket_stop_kN", 4},
+    {"bucket_cog_x_mm", 3},
+    {"bucket_cog_y_mm", 3},
+    {"bucket_attitude_deg", 4},
+    {"relief_energy_kJ", 4},
+    {"engine_work_kJ", 4},
+    {"warnings", 0},
+};
+#define N_FIXED ((int)(sizeof columns / sizeof columns[0]))
+#define COL_WARNINGS (N_FIXED - 1)
+
+/* pins reported in the CSV: the revolute joints */
+static int is_pin(const bhl_model *m, int j)
+{
+    return m->mech.joints[j].type == BHL_REVOLUTE;
+}
+
+int bhl_csv_columns(const bhl_model *m, char (*names)[48], int max)
+{
+    int n = 0;
+    for (int i = 0; i < N_FIXED && n < max; i++, n++) snprintf(names[n], 48, "%s", columns[i].name);
+    for (int j = 0; j < m->mech.n_joints; j++) {
+        if (!is_pin(m, j)) continue;
+        if (n < max) snprintf(names[n], 48, "%s_Fx_kN", m->mech.joints[j].name);
+        n++;
+        if (n < max) snprintf(names[n], 48, "%s_Fy_kN", m->mech.joints[j].name);
+        n++;
+    }
+    return n;
+}
+
+int bhl_csv_header(FILE *f, const bhl_model *m)
+{
+    char names[BHL_CSV_MAX_COLUMNS][48];
+    int n = bhl_csv_columns(m, names, BHL_CSV_MAX_COLUMNS);
+    for (int i = 0; i < n; i++) fprintf(f, "%s%s", i ? "," : "", names[i]);
+    fputc('\n', f);
+    return ferror(f) ? -1 : 0;
+}
+
+void bhl_csv_fill(const bhl_model *m, double t, const bhl_controls *u,
+                  const bhl_circuit_output *h, const bhl_mech_output *mo, unsigned warnings,
+                  double *row)
+{
+    int b = m->mech.bucket_body;
+    double r[] = {
+        t,
+        u->throttle,
+        u->spool_lift * 1e3,
+        u->spool_bucket * 1e3,
+        h->engine_speed * RPM,
+        h->engine_torque,
+        h->pump_torque,
+        h->p[BHL_N_PUMP] / 1e5,
+        h->pump_flow * LPM,
+        h->relief_flow * LPM,
+        h->p[BHL_N_INLET] / 1e5,
+        h->p[BHL_N_LIFT_HEAD] / 1e5,
+        h->p[BHL_N_LIFT_ROD] / 1e5,
+        h->lift_head_flow * LPM,
+        h->lift_rod_flow * LPM,
+        mo->x_lift * 1e3,
+        mo->v_lift * 1e3,
+        h->lift_force / 1e3,
+        mo->friction_lift / 1e3,
+        mo->stop_lift / 1e3,
+        h->p[BHL_N_BUCKET_HEAD] / 1e5,
+        h->p[BHL_N_BUCKET_ROD] / 1e5,
+        h->bucket_head_flow * LPM,
+        h->bucket_rod_flow * LPM,
+        mo->x_bucket * 1e3,
+        mo->v_bucket * 1e3,
+        h->bucket_force / 1e3,
+        mo->friction_bucket / 1e3,
+        mo->stop_bucket / 1e3,
+        mo->bucket_cog[0] * 1e3,
+        mo->bucket_cog[1] * 1e3,
+        (mo->body[b].angle - m->mech.bodies[b].angle) * 180.0 / M_PI,
+        h->energy_relief / 1e3,
+        h->energy_engine / 1e3,
+        (double)warnings,
+    };
+    memcpy(row, r, sizeof r);
+    int n = N_FIXED;
+    for (int j = 0; j < m->mech.n_joints; j++) {
+        if (!is_pin(m, j)) continue;
+        row[n++] = mo->pin[j][0] / 1e3;
+        row[n++] = mo->pin[j][1] / 1e3;
+    }
+}
+
+int bhl_csv_write(FILE *f, const bhl_model *m, const double *row)
+{
+    char names[BHL_CSV_MAX_COLUMNS][48];
+    int n = bhl_csv_columns(m, names, BHL_CSV_MAX_COLUMNS);
+    for (int i = 0; i < n; i++) {
+        int d = i < N_FIXED ? columns[i].decimals : 4;
+        double v = row[i];
+        if (v == 0) v = 0; /* no "-0.0000" */
+        if (d == 0)
+            fprintf(f, "%s%.0f", i ? "," : "", v);
+        else
+            fprintf(f, "%s%.*f", i ? "," : "", d, v);
+    }
+    fputc('\n', f);
+    return ferror(f) ? -1 : 0;
+}
+
+struct bhl_outputs {
+    const bhl_model *m;
+    const bhl_scenario *sc;
+    const bhl_sim *sim;
+    char dir[1100];
+    FILE *csv;
+    int ncol;
+    double *prev, *cur, *row; /* column buffers */
+    double prev_t;
+    long next_sample;         /* index of the next sample time */
+    /* statistics over every step */
+    double x0, lift_start, end_of_stroke, max_head_flow;
+    double pin_peak[BHL_MAX_JOINTS], pin_peak_t[BHL_MAX_JOINTS];
+    /* static design loads (thesis eq. 5.1-5.3) */
+    bhl_relief_point rp;
+    bhl_statics design;
+    int have_design;
+    bhl_metrics metrics;
+};
+
+/* the machine's current outputs as a row */
+static void current_row(bhl_outputs *o, double *row)
+{
+    const bhl_sim_output *so = bhl_sim_out(o->sim);
+    bhl_csv_fill(o->m, so->t, &so->controls, so->hyd, so->mech, so->warnings, row);
+}
+
+bhl_outputs *bhl_outputs_create(const bhl_model *m, const bhl_scenario *sc, const bhl_sim *sim,
+                                const char *dir, char *err, size_t errlen)
+{
+    bhl_outputs *o = calloc(1, sizeof *o);
+    if (!o) {
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    o->m = m;
+    o->sc = sc;
+    o->sim = sim;
+    snprintf(o->dir, sizeof o->dir, "%s", dir);
+    char names[BHL_CSV_MAX_COLUMNS][48];
+    o->ncol = bhl_csv_columns(m, names, BHL_CSV_MAX_COLUMNS);
+    o->prev = calloc((size_t)o->ncol, sizeof(double));
+    o->cur = calloc((size_t)o->ncol, sizeof(double));
+    o->row = calloc((size_t)o->ncol, sizeof(double));
+    char path[1200];
+    snprintf(path, sizeof path, "%s/timeseries.csv", dir);
+    o->csv = fopen(path, "w");
+    if (!o->prev || !o->cur || !o->row || !o->csv) {
+        snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
+        bhl_outputs_destroy(o);
+        return NULL;
+    }
+    setvbuf(o->csv, NULL, _IOFBF, 1 << 16);
+    /* the design case: lift cylinder fully extended, its force system pressure x head area,
+     * bucket cylinder at its initial length, the scenario's payload */
+    bhl_pose poses[BHL_MAX_BODIES];
+    char msg[256];
+    if (bhl_relief_operating_point(m, &o->rp) == 0 &&
+        bhl_kin_solve(m, m->hyd.lift.stroke, sc->bucket_ext, NULL, poses, msg, sizeof msg) == 0 &&
+        bhl_kin_statics_design(m, poses, sc->payload_kg, o->rp.p_inlet * m->hyd.lift.area_head,
+                               &o->design, msg, sizeof msg) == 0)
+        o->have_design = 1;
+    bhl_metrics_config mc;
+    bhl_metrics_config_from_model(&mc, m, bhl_sim_step_size(sim), m->mech.n_joints);
+    if (o->have_design) bhl_metrics_config_design(&mc, &o->design);
+    bhl_metrics_init(&o->metrics, &mc);
+    /* t = 0 */
+    const bhl_mech_output *mo = bhl_sim_out(sim)->mech;
+    o->x0 = mo->x_lift;
+    o->lift_start = o->end_of_stroke = -1;
+    current_row(o, o->cur);
+    o->prev_t = 0;
+    if (bhl_csv_header(o->csv, m) || bhl_csv_write(o->csv, m, o->cur)) {
+        snprintf(err, errlen, "%s: write failed: %s", path, strerror(errno));
+        bhl_outputs_destroy(o);
+        return NULL;
+    }
+    o->next_sample = 1;
+    for (int j = 0; j < m->mech.n_joints; j++) o->pin_peak[j] = hypot(mo->pin[j][0], mo->pin[j][1]);
+    return o;
+}
+
+int bhl_outputs_step(bhl_outputs *o)
+{
+    const bhl_sim_output *so = bhl_sim_out(o->sim);
+    const bhl_mech_output *mo = so->mech;
+    const bhl_circuit_output *h = so->hyd;
+    double t = so->t;
+    /* statistics at full step resolution */
+    if (o->lift_start < 0 && fabs(mo->x_lift - o->x0) > MOVE_THRESHOLD_M) o->lift_start = t;
+    if (o->end_of_stroke < 0 && mo->x_lift >= o->m->hyd.lift.stroke - EOS_TOLERANCE_M)
+        o->end_of_stroke = t;
+    if (h->lift_head_flow > o->max_head_flow) o->max_head_flow = h->lift_head_flow;
+    for (int j = 0; j < o->m->mech.n_joints; j++) {
+        double f = hypot(mo->pin[j][0], mo->pin[j][1]);
+        if (f > o->pin_peak[j]) {
+            o->pin_peak[j] = f;
+            o->pin_peak_t[j] = t;
+        }
+    }
+    bhl_metrics_update(&o->metrics, so, 0);
+    /* samples at exact times k / sample_hz inside (prev_t, t]: linear between the steps */
+    double *tmp = o->prev;
+    o->prev = o->cur;
+    o->cur = tmp;
+    current_row(o, o->cur);
+    double dt_sample = 1.0 / o->sc->sample_hz;
+    for (;;) {
+        double ts = (double)o->next_sample * dt_sample;
+        if (ts > t + 1e-9 * dt_sample) break;
+        double w = t > o->prev_t ? (ts - o->prev_t) / (t - o->prev_t) : 1.0;
+        if (w > 1) w = 1;
+        for (int i = 0; i < o->ncol; i++) o->row[i] = o->prev[i] + (o->cur[i] - o->prev[i]) * w;
+        o->row[0] = ts;
+        o->row[COL_WARNINGS] = o->cur[COL_WARNINGS];
+        if (bhl_csv_write(o->csv, o->m, o->row)) return -1;
+        o->next_sample++;
+    }
+    o->prev_t = t;
+    return 0;
+}
+
+/* a JSON number, null when not finite */
+static void jnum(FILE *f, const char *fmt, double v)
+{
+    if (isfinite(v)) fprintf(f, fmt, v);
+    else fputs("null", f);
+}
+
+/* a JSON string with the characters that need it escaped */
+static void jstr(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (; *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\') fprintf(f, "\\%c", c);
+        else if (c < 0x20) fprintf(f, "\\u%04x", c);
+        else fputc(c, f);
+    }
+    fputc('"', f);
+}
+
+static int write_summary(bhl_outputs *o, const bhl_run_result *res, const char *path)
+{
+    const bhl_model *m = o->m;
+    const bhl_sim_output *so = bhl_sim_out(o->sim);
+    FILE *f = fopen(path, "w");
+    if (!f) return -1;
+    fputs("{\n  \"scenario\": ", f);
+    jstr(f, o->sc->name);
+    fputs(",\n  \"machine\": ", f);
+    jstr(f, m->path);
+    fprintf(f, ",\n  \"machine_sha256\": \"%s\",\n", m->sha256);
+    fprintf(f, "  \"duration_s\": %.6g,\n  \"step_s\": %.6g,\n  \"payload_kg\": %.6g,\n",
+            o->sc->duration, bhl_sim_step_size(o->sim), o->sc->payload_kg);
+    fputs("  \"end_of_stroke_s\": ", f);
+    if (res->end_of_stroke >= 0) jnum(f, "%.4f", res->end_of_stroke);
+    else fputs("null", f);
+    fputs(",\n  \"lift_start_s\": ", f);
+    if (res->lift_start >= 0) jnum(f, "%.4f", res->lift_start);
+    else fputs("null", f);
+    fprintf(f, ",\n  \"max_lift_head_flow_lpm\": %.4f,\n", res->max_lift_head_flow * LPM);
+    fprintf(f, "  \"final_engine_torque_Nm\": %.4f,\n", res->final_engine_torque);
+    fprintf(f, "  \"final_pump_pressure_bar\": %.4f,\n", res->final_pump_pressure / 1e5);
+    fprintf(f, "  \"final_engine_speed_rpm\": %.4f,\n", so->hyd->engine_speed * RPM);
+    fprintf(f, "  \"final_lift_extension_mm\": %.4f,\n", so->mech->x_lift * 1e3);
+    fprintf(f, "  \"system_pressure_bar\": %.4f,\n", res->system_pressure / 1e5);
+    fprintf(f, "  \"realtime_factor\": %.3f,\n  \"wall_time_s\": %.4f,\n", res->realtime_factor,
+            res->wall_time);
+    /* pins: the thesis' Table 5.1 for every pin */
+    fputs("  \"pins\": {", f);
+    for (int i = 0; i < res->n_pins; i++) {
+        int j = res->pin_joint[i];
+        fprintf(f, "%s\n    ", i ? "," : "");
+        jstr(f, m->mech.joints[j].name);
+        fputs(": {\"static_kN\": ", f);
+        jnum(f, "%.3f", res->pin_static[i] / 1e3);
+        fputs(", \"peak_kN\": ", f);
+        jnum(f, "%.3f", res->pin_peak[i] / 1e3);
+        fputs(", \"ratio\": ", f);
+        jnum(f, "%.4f", res->pin_static[i] > 0 ? res->pin_peak[i] / res->pin_static[i] : NAN);
+        fputs(", \"peak_time_s\": ", f);
+        jnum(f, "%.4f", res->pin_peak_time[i]);
+        if (o->have_design) {
+            fputs(", \"static_Fx_kN\": ", f);
+            jnum(f, "%.3f", o->design.pin[j][0] / 1e3);
+            fputs(", \"static_Fy_kN\": ", f);
+            jnum(f, "%.3f", o->design.pin[j][1] / 1e3);
+        }
+        fputc('}', f);
+    }
+    fputs("\n  },\n", f);
+    if (o->have_design) {
+        fprintf(f, "  \"design_case\": {\"lift_force_kN\": %.3f, \"held_load_kN\": %.3f, "
+                   "\"bucket_force_kN\": %.3f},\n",
+                o->rp.p_inlet * m->hyd.lift.area_head / 1e3, o->design.extra_load / 1e3,
+                o->design.f_bucket / 1e3);
+    }
+    /* operator metrics */
+    fputs("  \"metrics\": ", f);
+    bhl_metrics_json(&o->metrics, f, 2);
+    /* solver statistics */
+    long steps = 0, rhs = 0, jacs = 0;
+    double wc = 0, wm = 0;
+    bhl_circuit_stats(bhl_sim_circuit(o->sim), &steps, &rhs, &jacs);
+    bhl_sim_wall_times(o->sim, &wc, &wm);
+    fprintf(f,
+            ",\n  \"solver\": {\"exchange_steps\": %llu, \"circuit_steps\": %ld, "
+            "\"rhs_evaluations\": %ld, \"jacobians\": %ld, \"circuit_wall_s\": %.4f, "
+            "\"mechanism_wall_s\": %.4f}\n}\n",
+            (unsigned long long)so->step, steps, rhs, jacs, wc, wm);
+    int bad = ferror(f);
+    if (fclose(f) != 0) bad = 1;
+    return bad ? -1 : 0;
+}
+
+int bhl_outputs_finish(bhl_outputs *o, bhl_run_result *res, int plots, char *err, size_t errlen)
+{
+    const bhl_sim_output *so = bhl_sim_out(o->sim);
+    if (fflush(o->csv) != 0 || ferror(o->csv)) {
+        snprintf(err, errlen, "timeseries.csv: write failed: %s", strerror(errno));
+        return BHL_EIO;
+    }
+    int e = fclose(o->csv);
+    o->csv = NULL;
+    if (e != 0) {
+        snprintf(err, errlen, "timeseries.csv: write failed: %s", strerror(errno));
+        return BHL_EIO;
+    }
+    bhl_metrics_finish(&o->metrics);
+    res->end_of_stroke = o->end_of_stroke;
+    res->lift_start = o->lift_start;
+    res->max_lift_head_flow = o->max_head_flow;
+    res->final_engine_torque = so->hyd->engine_torque;
+    res->final_pump_pressure = so->hyd->p[BHL_N_PUMP];
+    res->system_pressure = o->have_design ? o->rp.p_inlet : NAN;
+    res->n_pins = 0;
+    for (int j = 0; j < o->m->mech.n_joints; j++) {
+        if (!is_pin(o->m, j)) continue;
+        int i = res->n_pins++;
+        res->pin_joint[i] = j;
+        res->pin_static[i] = o->have_design ? hypot(o->design.pin[j][0], o->design.pin[j][1]) : NAN;
+        res->pin_peak[i] = o->pin_peak[j];
+        res->pin_peak_time[i] = o->pin_peak_t[j];
+    }
+    char path[1200];
+    snprintf(path, sizeof path, "%s/summary.json", o->dir);
+    if (write_summary(o, res, path) != 0) {
+        snprintf(err, errlen, "summary.json: write failed: %s", strerror(errno));
+        return BHL_EIO;
+    }
+    if (plots) {
+        int rc = bhl_plots_write(o->m, o->sc, o->dir, err, errlen);
+        if (rc != BHL_OK) return rc;
+    }
+    return BHL_OK;
+}
+
+void bhl_outputs_destroy(bhl_outputs *o)
+{
+    if (!o) return;
+    if (o->csv) fclose(o->csv);
+    free(o->prev);
+    free(o->cur);
+    free(o->row);
+    free(o);
+}

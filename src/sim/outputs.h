@@ -1,0 +1,20 @@
+/* outputs.h: what a run writes: timeseries.csv (sampled at exact times by interpolating
+ * between exchange steps), summary.json (statistics over every step, pin loads against the
+ * static design loads, operator metrics) and the plots */
+#ifndef BHL_SIM_OUTPUTS_H
+#define BHL_SIM_OUTPUTS_H
+
+#include "bhl/run.h"
+
+typedef struct bhl_outputs bhl_outputs;
+
+/* open DIR/timeseries.csv and write the t = 0 row; NULL with a message on error */
+bhl_outputs *bhl_outputs_create(const bhl_model *m, const bhl_scenario *sc, const bhl_sim *sim,
+                                const char *dir, char *err, size_t errlen);
+/* after every exchange step; -1 on a write error (errno set) */
+int bhl_outputs_step(bhl_outputs *o);
+/* close the CSV, fill res, write summary.json and (plots = 1) the plots; a bhl_status */
+int bhl_outputs_finish(bhl_outputs *o, bhl_run_result *res, int plots, char *err, size_t errlen);
+void bhl_outputs_destroy(bhl_outputs *o);
+
+#endif

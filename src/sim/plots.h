@@ -1,0 +1,15 @@
+/* plots.h: the thesis' figures of a run (Figs. 4.12-4.16, 5.3-5.14) drawn from its
+ * timeseries.csv with gnuplot (through src/common/plot.c) into DIR/plots/ */
+#ifndef BHL_SIM_PLOTS_H
+#define BHL_SIM_PLOTS_H
+
+#include "bhl/model.h"
+#include "bhl/scenario.h"
+
+#include <stddef.h>
+
+/* BHL_OK; BHL_EUNAVAIL when gnuplot is missing; BHL_EIO */
+int bhl_plots_write(const bhl_model *m, const bhl_scenario *sc, const char *dir, char *err,
+                    size_t errlen);
+
+#endif

@@ -1,0 +1,374 @@
+/* scenario.c: loading and validating scenario files and recorded-input CSVs */
+#include "bhl/scenario.h"
+
+#include "common/json.h"
+#include "common/util.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#define MM 1e-3
+#define RPM (M_PI / 30.0)
+#define CSV_MAX_BYTES (256u << 20)
+
+double bhl_series_eval(const bhl_series *s, double t)
+{
+    if (s->n <= 0) return 0.0;
+    if (t <= s->t[0]) return s->v[0];
+    if (t >= s->t[s->n - 1]) return s->v[s->n - 1];
+    /* the last point at or before t (binary search), then linear to the next */
+    int lo = 0, hi = s->n - 1;
+    while (hi - lo > 1) {
+        int mid = lo + (hi - lo) / 2;
+        if (s->t[mid] <= t) lo = mid;
+        else hi = mid;
+    }
+    double dt = s->t[hi] - s->t[lo];
+    if (dt <= 0) return s->v[hi];
+    return s->v[lo] + (s->v[hi] - s->v[lo]) * (t - s->t[lo]) / dt;
+}
+
+static int series_alloc(bhl_series *s, int n)
+{
+    s->t = calloc((size_t)(n > 0 ? n : 1), sizeof(double));
+    s->v = calloc((size_t)(n > 0 ? n : 1), sizeof(double));
+    s->n = 0;
+    return s->t && s->v ? 0 : -1;
+}
+
+static void series_free(bhl_series *s)
+{
+    free(s->t);
+    free(s->v);
+    s->t = s->v = NULL;
+    s->n = 0;
+}
+
+/* an inline input: [[t_s, value], ...] with times non-decreasing */
+static void load_series(bhl_jobj *inputs, const char *key, double scale, bhl_range range,
+                        bhl_series *s)
+{
+    bhl_jobj arr;
+    if (bhl_jobj_array(inputs, key, &arr)) return;
+    int n = bhl_jobj_size(&arr);
+    if (n < 1 || n > BHL_SCENARIO_MAX_POINTS) {
+        bhl_jobj_fail(inputs, key, "must have 1 to %d [t_s, value] points (has %d)",
+                      BHL_SCENARIO_MAX_POINTS, n);
+        return;
+    }
+    if (series_alloc(s, n)) {
+        bhl_jobj_fail(inputs, key, "out of memory");
+        return;
+    }
+    for (int i = 0; i < n; i++) {
+        bhl_jobj pt;
+        double t = 0, v = 0;
+        if (bhl_jobj_elem_array(&arr, i, &pt)) return;
+        if (bhl_jobj_size(&pt) != 2) {
+            bhl_jobj_fail(&pt, NULL, "must be a [t_s, value] pair");
+            return;
+        }
+        if (bhl_jobj_elem_num(&pt, 0, BHL_RANGE(0, BHL_SCENARIO_MAX_DURATION), &t)) return;
+        if (bhl_jobj_elem_num(&pt, 1, range, &v)) return;
+        if (i > 0 && t < s->t[i - 1]) {
+            bhl_jobj_fail(&pt, NULL, "times must not decrease (%g after %g)", t, s->t[i - 1]);
+            return;
+        }
+        s->t[i] = t;
+        s->v[i] = v * scale;
+        s->n = i + 1;
+    }
+}
+
+/* one field of a CSV row */
+static int csv_number(const char **p, double *out)
+{
+    while (**p == ' ' || **p == '\t') (*p)++;
+    char *end;
+    errno = 0;
+    double v = strtod(*p, &end);
+    if (end == *p || errno == ERANGE || !isfinite(v)) return -1;
+    *p = end;
+    while (**p == ' ' || **p == '\t') (*p)++;
+    *out = v;
+    return 0;
+}
+
+/* recorded operator input: t_s,throttle,lift_spool_mm,bucket_spool_mm, one row per instant */
+static int load_inputs_csv(bhl_scenario *s, const char *path, char *err, size_t errlen)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        return -1;
+    }
+    struct stat st;
+    if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode) ||
+        (unsigned long long)st.st_size > CSV_MAX_BYTES) {
+        snprintf(err, errlen, "%s: not a regular file of at most %u MiB", path,
+                 CSV_MAX_BYTES >> 20);
+        fclose(f);
+        return -1;
+    }
+    /* rows: at most one per line */
+    int rows = 0, c;
+    while ((c = fgetc(f)) != EOF)
+        if (c == '\n') rows++;
+    rows++;
+    rewind(f);
+    if (rows > BHL_SCENARIO_MAX_POINTS + 2) {
+        snprintf(err, errlen, "%s: more than %d rows", path, BHL_SCENARIO_MAX_POINTS);
+        fclose(f);
+        return -1;
+    }
+    if (series_alloc(&s->throttle, rows) || series_alloc(&s->spool_lift, rows) ||
+        series_alloc(&s->spool_bucket, rows)) {
+        snprintf(err, errlen, "%s: out of memory", path);
+        fclose(f);
+        return -1;
+    }
+    char line[512];
+    int lineno = 0, n = 0, rc = 0;
+    while (fgets(line, sizeof line, f)) {
+        lineno++;
+        size_t len = strlen(line);
+        if (len == sizeof line - 1 && line[len - 1] != '\n') {
+            snprintf(err, errlen, "%s:%d: line too long", path, lineno);
+            rc = -1;
+            break;
+        }
+        while (len && (line[len - 1] == '\n' || line[len - 1] == '\r')) line[--len] = '\0';
+        if (lineno == 1) {
+            if (strcmp(line, "t_s,throttle,lift_spool_mm,bucket_spool_mm") != 0) {
+                snprintf(err, errlen,
+                         "%s:1: header must be t_s,throttle,lift_spool_mm,bucket_spool_mm", path);
+                rc = -1;
+                break;
+            }
+            continue;
+        }
+        if (len == 0) continue;
+        const char *p = line;
+        double v[4];
+        int k;
+        for (k = 0; k < 4; k++) {
+            if (csv_number(&p, &v[k])) break;
+            if (k < 3) {
+                if (*p != ',') break;
+                p++;
+            }
+        }
+        if (k < 4 || *p != '\0') {
+            snprintf(err, errlen, "%s:%d: expected 4 finite numbers separated by commas", path,
+                     lineno);
+            rc = -1;
+            break;
+        }
+        if (v[0] < 0 || v[0] > BHL_SCENARIO_MAX_DURATION || (n > 0 && v[0] < s->throttle.t[n - 1])) {
+            snprintf(err, errlen, "%s:%d: t_s must be >= 0 and not decrease", path, lineno);
+            rc = -1;
+            break;
+        }
+        if (v[1] < 0 || v[1] > 1) {
+            snprintf(err, errlen, "%s:%d: throttle must be in [0, 1] (is %g)", path, lineno, v[1]);
+            rc = -1;
+            break;
+        }
+        if (fabs(v[2]) > 100 || fabs(v[3]) > 100) {
+            snprintf(err, errlen, "%s:%d: spool positions must be within +-100 mm", path, lineno);
+            rc = -1;
+            break;
+        }
+        s->throttle.t[n] = s->spool_lift.t[n] = s->spool_bucket.t[n] = v[0];
+        s->throttle.v[n] = v[1];
+        s->spool_lift.v[n] = v[2] * MM;
+        s->spool_bucket.v[n] = v[3] * MM;
+        n++;
+    }
+    if (!rc && ferror(f)) {
+        snprintf(err, errlen, "%s: read error", path);
+        rc = -1;
+    }
+    if (!rc && n == 0) {
+        snprintf(err, errlen, "%s: no input rows", path);
+        rc = -1;
+    }
+    fclose(f);
+    s->throttle.n = s->spool_lift.n = s->spool_bucket.n = n;
+    return rc;
+}
+
+static void load_render(bhl_jobj *root, bhl_scenario_render *r)
+{
+    r->width = 1280;
+    r->height = 720;
+    r->fps = 30;
+    r->hud = 1;
+    if (!bhl_jobj_has(root, "render")) return;
+    bhl_jobj o, cam;
+    if (bhl_jobj_object(root, "render", &o)) return;
+    long w = r->width, h = r->height;
+    bhl_jobj_int_opt(&o, "width", 16, 7680, &w);
+    bhl_jobj_int_opt(&o, "height", 16, 4320, &h);
+    r->width = (int)w;
+    r->height = (int)h;
+    bhl_jobj_num_opt(&o, "fps", BHL_RANGE(1, 240), &r->fps);
+    bhl_jobj_bool_opt(&o, "hud", &r->hud);
+    if (bhl_jobj_has(&o, "camera") && !bhl_jobj_object(&o, "camera", &cam)) {
+        bhl_camera_def *c = &r->camera;
+        int n = 0;
+        double up[3] = {0, 1, 0};
+        c->fov_deg = 35;
+        bhl_jobj_vec(&cam, "position_m", BHL_RANGE(-1000, 1000), 3, 3, c->position, &n);
+        bhl_jobj_vec(&cam, "target_m", BHL_RANGE(-1000, 1000), 3, 3, c->target, &n);
+        if (bhl_jobj_has(&cam, "up")) bhl_jobj_vec(&cam, "up", BHL_RANGE(-1, 1), 3, 3, up, &n);
+        memcpy(c->up, up, sizeof up);
+        bhl_jobj_num_opt(&cam, "fov_deg", BHL_RANGE(5, 120), &c->fov_deg);
+        if (!bhl_jreader_failed(cam.r)) {
+            double d = 0, u = 0;
+            for (int i = 0; i < 3; i++) {
+                d += (c->target[i] - c->position[i]) * (c->target[i] - c->position[i]);
+                u += c->up[i] * c->up[i];
+            }
+            if (d < 1e-6) bhl_jobj_fail(&cam, "target_m", "must differ from position_m");
+            else if (u < 1e-6) bhl_jobj_fail(&cam, "up", "must not be zero");
+        }
+        c->set = 1;
+        bhl_jobj_end(&cam);
+    }
+    bhl_jobj_end(&o);
+}
+
+static void load_solver(bhl_jobj *root, bhl_scenario *s)
+{
+    s->solver = bhl_solver_default();
+    if (!bhl_jobj_has(root, "solver")) return;
+    bhl_jobj o;
+    if (bhl_jobj_object(root, "solver", &o)) return;
+    s->has_solver = 1;
+    double atol_bar = s->solver.atol_pressure / 1e5;
+    bhl_jobj_num_opt(&o, "rtol", BHL_RANGE(1e-12, 1e-2), &s->solver.rtol);
+    bhl_jobj_num_opt(&o, "atol_pressure_bar", BHL_RANGE(1e-12, 1), &atol_bar);
+    s->solver.atol_pressure = atol_bar * 1e5;
+    bhl_jobj_end(&o);
+}
+
+bhl_scenario *bhl_scenario_load(const char *path, char *err, size_t errlen)
+{
+    if (err && errlen) err[0] = '\0';
+    bhl_jreader *r = bhl_jreader_open(path, BHL_JSON_MAX_BYTES * 16, err, errlen);
+    if (!r) return NULL;
+    bhl_scenario *s = calloc(1, sizeof *s);
+    if (!s) {
+        snprintf(err, errlen, "%s: out of memory", path);
+        bhl_jreader_close(r);
+        return NULL;
+    }
+    snprintf(s->path, sizeof s->path, "%s", path);
+    bhl_jobj root, sub;
+    char machine[512] = "", csv[512] = "";
+    if (!bhl_jreader_root(r, &root)) {
+        bhl_jobj_str(&root, "name", s->name, sizeof s->name);
+        bhl_jobj_str_opt(&root, "description", s->description, sizeof s->description);
+        bhl_jobj_str(&root, "machine", machine, sizeof machine);
+        bhl_jobj_num(&root, "duration_s", BHL_POSITIVE(BHL_SCENARIO_MAX_DURATION), &s->duration);
+        s->step = 1e-3;
+        bhl_jobj_num_opt(&root, "step_s", BHL_RANGE(1e-5, 0.01), &s->step);
+        bhl_jobj_num_opt(&root, "payload_kg", BHL_RANGE(0, 20000), &s->payload_kg);
+        if (!bhl_jobj_object(&root, "initial", &sub)) {
+            double rpm = 0;
+            bhl_jobj_num(&sub, "lift_extension_mm", BHL_RANGE(-100, 10000), &s->lift_ext);
+            bhl_jobj_num(&sub, "bucket_extension_mm", BHL_RANGE(-100, 10000), &s->bucket_ext);
+            bhl_jobj_num_opt(&sub, "engine_speed_rpm", BHL_RANGE(0, 5000), &rpm);
+            s->lift_ext *= MM;
+            s->bucket_ext *= MM;
+            s->engine_speed = rpm * RPM;
+            bhl_jobj_end(&sub);
+        }
+        /* inline inputs or a recorded CSV, exactly one of them */
+        int has_in = bhl_jobj_has(&root, "inputs"), has_csv = bhl_jobj_has(&root, "inputs_csv");
+        if (has_in == has_csv && !bhl_jreader_failed(r))
+            bhl_jobj_fail(&root, NULL, "needs exactly one of \"inputs\" and \"inputs_csv\"");
+        if (has_in && !bhl_jobj_object(&root, "inputs", &sub)) {
+            load_series(&sub, "throttle", 1.0, BHL_RANGE(0, 1), &s->throttle);
+            load_series(&sub, "lift_spool_mm", MM, BHL_RANGE(-100, 100), &s->spool_lift);
+            load_series(&sub, "bucket_spool_mm", MM, BHL_RANGE(-100, 100), &s->spool_bucket);
+            bhl_jobj_end(&sub);
+        }
+        if (has_csv) bhl_jobj_str(&root, "inputs_csv", csv, sizeof csv);
+        s->sample_hz = 100;
+        if (bhl_jobj_has(&root, "output") && !bhl_jobj_object(&root, "output", &sub)) {
+            bhl_jobj_num_opt(&sub, "sample_hz", BHL_RANGE(0.1, 100000), &s->sample_hz);
+            bhl_jobj_end(&sub);
+        }
+        load_solver(&root, s);
+        load_render(&root, &s->render);
+        bhl_jobj_end(&root);
+    }
+    int bad = bhl_jreader_failed(r);
+    if (bad) snprintf(err, errlen, "%s", bhl_jreader_error(r));
+    bhl_jreader_close(r);
+    if (!bad && s->sample_hz * s->step > 1.0 + 1e-9) {
+        snprintf(err, errlen, "%s: output.sample_hz: must not exceed the step rate (%g Hz)", path,
+                 1.0 / s->step);
+        bad = 1;
+    }
+    if (!bad) {
+        bhl_path_relative_to(path, machine, s->machine_path, sizeof s->machine_path);
+        if (csv[0]) {
+            bhl_path_relative_to(path, csv, s->inputs_csv, sizeof s->inputs_csv);
+            if (load_inputs_csv(s, s->inputs_csv, err, errlen)) bad = 1;
+        }
+    }
+    if (bad) {
+        bhl_scenario_free(s);
+        return NULL;
+    }
+    return s;
+}
+
+void bhl_scenario_free(bhl_scenario *s)
+{
+    if (!s) return;
+    series_free(&s->throttle);
+    series_free(&s->spool_lift);
+    series_free(&s->spool_bucket);
+    free(s);
+}
+
+int bhl_scenario_check_machine(const bhl_scenario *s, const bhl_model *m, char *err,
+                               size_t errlen)
+{
+    /* spool positions beyond the stroke would be saturated silently: say so instead */
+    double stroke = m->hyd.spool_stroke;
+    const bhl_series *sp[2] = {&s->spool_lift, &s->spool_bucket};
+    const char *name[2] = {"lift_spool_mm", "bucket_spool_mm"};
+    for (int k = 0; k < 2; k++) {
+        for (int i = 0; i < sp[k]->n; i++) {
+            if (fabs(sp[k]->v[i]) > stroke * (1 + 1e-9)) {
+                if (s->inputs_csv[0])
+                    snprintf(err, errlen, "%s: %s at t = %g s: %g mm exceeds the spool stroke +-%g mm",
+                             s->inputs_csv, name[k], sp[k]->t[i], sp[k]->v[i] / MM, stroke / MM);
+                else
+                    snprintf(err, errlen, "%s: inputs.%s[%d]: %g mm exceeds the spool stroke +-%g mm",
+                             s->path, name[k], i, sp[k]->v[i] / MM, stroke / MM);
+                return -1;
+            }
+        }
+    }
+    const bhl_cylinder *c[2] = {&m->hyd.lift, &m->hyd.bucket};
+    double x[2] = {s->lift_ext, s->bucket_ext};
+    const char *ck[2] = {"lift_extension_mm", "bucket_extension_mm"};
+    for (int k = 0; k < 2; k++) {
+        if (x[k] < 0 || x[k] > c[k]->stroke) {
+            snprintf(err, errlen, "%s: initial.%s: must be in [0, %g] (the stroke; is %g)", s->path,
+                     ck[k], c[k]->stroke / MM, x[k] / MM);
+            return -1;
+        }
+    }
+    return 0;
+}

@@ -1,0 +1,304 @@
+/* sim.c: hydraulic circuit and ODE linkage in lockstep (thesis §3.4, Fig. 3.7) */
+#include "bhl/sim.h"
+
+#include "bhl/kin.h"
+#include "common/util.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+struct bhl_sim {
+    const bhl_model *m;
+    bhl_sim_init init;
+    bhl_circuit *c;
+    bhl_mech *mech;
+    bhl_sim_static st;
+    bhl_controls u_prev;   /* controls at the start of the next step */
+    bhl_sim_output out;
+    double *c_state0, *m_state0; /* initial states, for reset */
+    char error[1024];
+    char dump[4096];
+    double wall_circuit, wall_mech; /* accumulated wall time of each half, s */
+};
+
+bhl_sim_init bhl_sim_default_init(const bhl_model *m)
+{
+    bhl_sim_init i;
+    memset(&i, 0, sizeof i);
+    i.lift_ext = m->mech.lift.initial_extension;
+    i.bucket_ext = m->mech.bucket.initial_extension;
+    i.payload_kg = 0;
+    i.step = 1e-3;
+    i.engine_speed = 0;
+    i.solver = bhl_solver_default();
+    i.mech = bhl_mech_default_opts();
+    return i;
+}
+
+/* chamber pressures that hold force f on a cylinder: the loaded side carries it, the other
+ * side sits at tank pressure (statics fixes only the difference) */
+static void holding_pressures(const bhl_cylinder *c, double f, double pt, double *ph, double *pr)
+{
+    if (f >= 0) {
+        *pr = pt;
+        *ph = (f + pt * c->area_rod) / c->area_head;
+    } else {
+        *ph = pt;
+        *pr = (-f + pt * c->area_head) / c->area_rod;
+    }
+}
+
+bhl_sim *bhl_sim_create(const bhl_model *m, const bhl_sim_init *init, char *err, size_t errlen)
+{
+    bhl_sim *s = calloc(1, sizeof *s);
+    if (!s) {
+        snprintf(err, errlen, "simulation: out of memory");
+        return NULL;
+    }
+    s->m = m;
+    s->init = init ? *init : bhl_sim_default_init(m);
+    const bhl_sim_init *in = &s->init;
+    if (!(in->step > 0)) {
+        snprintf(err, errlen, "simulation: the step must be > 0");
+        free(s);
+        return NULL;
+    }
+    /* the initial position and its static equilibrium (never guessed) */
+    bhl_pose poses[BHL_MAX_BODIES];
+    char msg[512];
+    if (bhl_kin_solve(m, in->lift_ext, in->bucket_ext, NULL, poses, msg, sizeof msg) != 0) {
+        snprintf(err, errlen, "initial position: %s", msg);
+        free(s);
+        return NULL;
+    }
+    bhl_statics stat;
+    if (bhl_kin_statics(m, poses, in->payload_kg, &stat, msg, sizeof msg) != 0) {
+        snprintf(err, errlen, "initial statics: %s", msg);
+        free(s);
+        return NULL;
+    }
+    double pt = m->hyd.tank_pressure;
+    s->st.f_lift = stat.f_lift;
+    s->st.f_bucket = stat.f_bucket;
+    holding_pressures(&m->hyd.lift, stat.f_lift, pt, &s->st.p_lift_head, &s->st.p_lift_rod);
+    holding_pressures(&m->hyd.bucket, stat.f_bucket, pt, &s->st.p_bucket_head,
+                      &s->st.p_bucket_rod);
+
+    bhl_circuit_init ci = {0};
+    ci.engine_speed = in->engine_speed;
+    ci.p_lift_head = s->st.p_lift_head;
+    ci.p_lift_rod = s->st.p_lift_rod;
+    ci.p_bucket_head = s->st.p_bucket_head;
+    ci.p_bucket_rod = s->st.p_bucket_rod;
+    ci.x_lift = in->lift_ext;
+    ci.x_bucket = in->bucket_ext;
+    s->c = bhl_circuit_create(m, &ci, &in->solver, err, errlen);
+    if (!s->c) {
+        free(s);
+        return NULL;
+    }
+    s->mech = bhl_mech_create(m, in->lift_ext, in->bucket_ext, in->payload_kg, in->step, &in->mech,
+                              err, errlen);
+    if (!s->mech) {
+        bhl_circuit_destroy(s->c);
+        free(s);
+        return NULL;
+    }
+    /* initial states kept for reset (allocated here, never while stepping) */
+    s->c_state0 = malloc(sizeof(double) * (size_t)bhl_circuit_state_size());
+    s->m_state0 = malloc(sizeof(double) * (size_t)bhl_mech_state_size(s->mech));
+    if (!s->c_state0 || !s->m_state0) {
+        snprintf(err, errlen, "simulation: out of memory");
+        bhl_sim_destroy(s);
+        return NULL;
+    }
+    bhl_circuit_get_state(s->c, s->c_state0);
+    bhl_mech_get_state(s->mech, s->m_state0);
+    s->out.hyd = bhl_circuit_out(s->c);
+    s->out.mech = bhl_mech_out(s->mech);
+    return s;
+}
+
+void bhl_sim_destroy(bhl_sim *s)
+{
+    if (!s) return;
+    bhl_circuit_destroy(s->c);
+    bhl_mech_destroy(s->mech);
+    free(s->c_state0);
+    free(s->m_state0);
+    free(s);
+}
+
+/* a readable dump of the state, for failures */
+static void make_dump(bhl_sim *s)
+{
+    const bhl_circuit_output *h = bhl_circuit_out(s->c);
+    const bhl_mech_output *mo = bhl_mech_out(s->mech);
+    size_t k = 0, n = sizeof s->dump;
+    k += (size_t)snprintf(s->dump + k, n - k,
+                          "t = %.6f s, step %llu, throttle %.4f, lift spool %.4f mm, bucket spool "
+                          "%.4f mm\n",
+                          s->out.t, (unsigned long long)s->out.step, s->u_prev.throttle,
+                          s->u_prev.spool_lift * 1e3, s->u_prev.spool_bucket * 1e3);
+    k += (size_t)snprintf(s->dump + k, n - k, "engine %.3f rpm, %.3f N m\n",
+                          h->engine_speed * 30 / M_PI, h->engine_torque);
+    for (int i = 0; i < BHL_N_COUNT && k < n; i++)
+        k += (size_t)snprintf(s->dump + k, n - k, "p %-14s %14.6f bar\n", bhl_node_name(i),
+                              h->p[i] / 1e5);
+    k += (size_t)snprintf(s->dump + k, n - k,
+                          "lift x %.6f mm v %.6f mm/s, bucket x %.6f mm v %.6f mm/s\n",
+                          mo->x_lift * 1e3, mo->v_lift * 1e3, mo->x_bucket * 1e3,
+                          mo->v_bucket * 1e3);
+    for (int i = 0; i < s->m->mech.n_bodies && k < n; i++)
+        k += (size_t)snprintf(s->dump + k, n - k, "body %-12s x %.6f y %.6f angle %.6f\n",
+                              s->m->mech.bodies[i].name, mo->body[i].x, mo->body[i].y,
+                              mo->body[i].angle);
+    char diag[512];
+    bhl_circuit_diagnose(s->c, diag, sizeof diag);
+    if (k < n) snprintf(s->dump + k, n - k, "solver: %s\n", diag);
+}
+
+/* warning flags of the state just reached */
+static unsigned warnings(const bhl_sim *s)
+{
+    const bhl_hydraulics *hy = &s->m->hyd;
+    const bhl_circuit_output *h = bhl_circuit_out(s->c);
+    unsigned w = 0;
+    if (h->p[BHL_N_INLET] - hy->tank_pressure > hy->main_relief.p_crack) w |= BHL_WARN_RELIEF;
+    if (bhl_mech_out(s->mech)->stop_contact) w |= BHL_WARN_END_STOP;
+    static const int chambers[4] = {BHL_N_LIFT_HEAD, BHL_N_LIFT_ROD, BHL_N_BUCKET_HEAD,
+                                    BHL_N_BUCKET_ROD};
+    for (int i = 0; i < 4; i++)
+        if (h->p[chambers[i]] < BHL_CAVITATION_GAUGE) w |= BHL_WARN_CAVITATION;
+    return w;
+}
+
+static int mech_finite(const bhl_mech_output *o, int n_bodies)
+{
+    if (!isfinite(o->x_lift) || !isfinite(o->v_lift) || !isfinite(o->x_bucket) ||
+        !isfinite(o->v_bucket))
+        return 0;
+    for (int i = 0; i < n_bodies; i++)
+        if (!isfinite(o->body[i].x) || !isfinite(o->body[i].y) || !isfinite(o->body[i].angle))
+            return 0;
+    return 1;
+}
+
+int bhl_sim_step(bhl_sim *s, const bhl_controls *u)
+{
+    const bhl_mech_output *mo = bhl_mech_out(s->mech);
+    double h = s->init.step;
+    /* 1. the circuit over [t, t+h] with the cylinders' current motion; controls ramp from the
+     *    previous to the new values */
+    bhl_circuit_input u0, u1;
+    u0.throttle = s->u_prev.throttle;
+    u0.spool_lift = s->u_prev.spool_lift;
+    u0.spool_bucket = s->u_prev.spool_bucket;
+    u0.x_lift = mo->x_lift;
+    u0.v_lift = mo->v_lift;
+    u0.x_bucket = mo->x_bucket;
+    u0.v_bucket = mo->v_bucket;
+    u1 = u0;
+    u1.throttle = u->throttle;
+    u1.spool_lift = u->spool_lift;
+    u1.spool_bucket = u->spool_bucket;
+    double t0 = bhl_now();
+    int rc = bhl_circuit_advance(s->c, &u0, &u1, h);
+    double t1 = bhl_now();
+    s->wall_circuit += t1 - t0;
+    if (rc != BHL_OK) {
+        snprintf(s->error, sizeof s->error, "%s", bhl_circuit_error(s->c));
+        make_dump(s);
+        return rc;
+    }
+    /* 2. pressure forces (+ chamber pressures for friction) drive the linkage over the step */
+    const bhl_circuit_output *ho = bhl_circuit_out(s->c);
+    bhl_mech_input mi;
+    mi.f_lift = ho->lift_force;
+    mi.f_bucket = ho->bucket_force;
+    mi.p_lift[0] = ho->p[BHL_N_LIFT_HEAD];
+    mi.p_lift[1] = ho->p[BHL_N_LIFT_ROD];
+    mi.p_bucket[0] = ho->p[BHL_N_BUCKET_HEAD];
+    mi.p_bucket[1] = ho->p[BHL_N_BUCKET_ROD];
+    rc = bhl_mech_step(s->mech, &mi);
+    s->wall_mech += bhl_now() - t1;
+    s->out.step++;
+    s->out.t = (double)s->out.step * h;
+    s->u_prev = *u;
+    s->out.controls = *u;
+    if (rc == BHL_OK && !mech_finite(mo, s->m->mech.n_bodies)) rc = BHL_ENONFINITE;
+    if (rc != BHL_OK) {
+        snprintf(s->error, sizeof s->error, "mechanism: non-finite state at t = %.6f s",
+                 s->out.t);
+        make_dump(s);
+        return rc;
+    }
+    s->out.warnings = warnings(s);
+    return BHL_OK;
+}
+
+const bhl_sim_output *bhl_sim_out(const bhl_sim *s)
+{
+    return &s->out;
+}
+
+const char *bhl_sim_error(const bhl_sim *s)
+{
+    return s->error;
+}
+
+const char *bhl_sim_dump(const bhl_sim *s)
+{
+    return s->dump;
+}
+
+const bhl_sim_static *bhl_sim_initial_statics(const bhl_sim *s)
+{
+    return &s->st;
+}
+
+void bhl_sim_wall_times(const bhl_sim *s, double *circuit, double *mech)
+{
+    if (circuit) *circuit = s->wall_circuit;
+    if (mech) *mech = s->wall_mech;
+}
+
+void bhl_sim_set_controls(bhl_sim *s, const bhl_controls *u)
+{
+    s->u_prev = *u;
+    s->out.controls = *u;
+}
+
+const bhl_model *bhl_sim_model(const bhl_sim *s)
+{
+    return s->m;
+}
+
+const bhl_circuit *bhl_sim_circuit(const bhl_sim *s)
+{
+    return s->c;
+}
+
+const bhl_mech *bhl_sim_mech(const bhl_sim *s)
+{
+    return s->mech;
+}
+
+double bhl_sim_step_size(const bhl_sim *s)
+{
+    return s->init.step;
+}
+
+int bhl_sim_reset(bhl_sim *s)
+{
+    if (bhl_circuit_set_state(s->c, 0.0, s->c_state0) != BHL_OK) return BHL_ESOLVER;
+    if (bhl_mech_set_state(s->mech, s->m_state0) != BHL_OK) return BHL_ESOLVER;
+    memset(&s->u_prev, 0, sizeof s->u_prev);
+    s->out.step = 0;
+    s->out.t = 0;
+    s->out.warnings = 0;
+    memset(&s->out.controls, 0, sizeof s->out.controls);
+    return BHL_OK;
+}
