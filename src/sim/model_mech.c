@@ -220,6 +220,9 @@ static void load_cylinder(bhl_jobj *cyls, const char *key, bhl_model *m, bhl_act
                       len / MM);
         return;
     }
+    /* within tolerance: the closed length that makes the initial position exact (the file's
+     * value is rounded to its printed digits) */
+    a->closed_length = len - a->initial_extension;
     /* the slide axis runs from the base pin to the rod pin */
     sl->pos[0] = pb[0];
     sl->pos[1] = pb[1];
