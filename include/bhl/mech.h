@@ -20,6 +20,10 @@ typedef struct bhl_mech_opts {
     int friction;  /* 1: cylinder friction on (default) */
     int stops;     /* 1: end stops on (default) */
     int gravity;   /* 1: gravity on (default) */
+    /* added for issue 3: 0 (default): eq. 3.1 as written, its linear region |v| <= v_th an
+     * implicit damper (a force below breakaway creeps at v = F / slope); 1: the v_th -> 0
+     * limit, true stiction (a force below breakaway holds the rod exactly) */
+    int stiction;
 } bhl_mech_opts;
 
 bhl_mech_opts bhl_mech_default_opts(void);
@@ -44,6 +48,11 @@ typedef struct bhl_mech_output {
     int stop_contact;                  /* bit 0: lift at a stop, bit 1: bucket at a stop */
 } bhl_mech_output;
 
+/* An actuator whose slider_joint is < 0 is absent (synthetic test linkages): its outputs are
+ * 0 and its input force is ignored.  stop_contact bit k is set when that cylinder's end-stop
+ * row was active during the step.  pin[] of a prismatic joint is everything the joint carries
+ * between bore and rod except the pressure force: transverse reaction, friction and stop. */
+
 /* create at cylinder extensions (m) with a payload (kg) in the bucket; the exchange step h (s)
  * is fixed for the life of the object (ODE stop ERP/CFM depend on it) */
 bhl_mech *bhl_mech_create(const bhl_model *m, double lift_ext, double bucket_ext,
@@ -51,11 +60,14 @@ bhl_mech *bhl_mech_create(const bhl_model *m, double lift_ext, double bucket_ext
                           size_t errlen);
 void bhl_mech_destroy(bhl_mech *mc);
 
-/* one step of h; BHL_OK or BHL_ENONFINITE */
+/* one step of h; BHL_OK, BHL_EINVAL (an input non-finite or beyond 1e12 N or Pa: nothing
+ * done), BHL_ENONFINITE (the state became non-finite: rolled back to the state before the
+ * step) or BHL_ESOLVER (ODE failed: the object is unusable) */
 int bhl_mech_step(bhl_mech *mc, const bhl_mech_input *in);
 const bhl_mech_output *bhl_mech_out(const bhl_mech *mc);
 
-/* the dynamic state for checkpoints: bhl_mech_state_size() doubles */
+/* the dynamic state for checkpoints: bhl_mech_state_size() doubles; restoring it gives a
+ * bit-identical continuation and the same bhl_mech_out (BHL_OK, BHL_EINVAL) */
 int bhl_mech_state_size(const bhl_mech *mc);
 void bhl_mech_get_state(const bhl_mech *mc, double *s);
 int bhl_mech_set_state(bhl_mech *mc, const double *s);

@@ -1,0 +1,1005 @@
+/* mech.c: the loader linkage as an ODE multibody system (the only file that includes ODE).
+ *
+ * Formulation (docs/mechanism-ode.md has the derivations and the measurements):
+ *  - one ODE body per model body, its origin at the COG (the bucket's at the bucket + payload
+ *    COG), rotated to the body frame; z is the lateral axis, every hinge axis is +z, so the
+ *    in-plane joint rows keep the motion planar (the out-of-plane rows are redundant and
+ *    carry nothing);
+ *  - revolutes are hinges; each cylinder is a slider (rod, bore) along its pin-to-pin axis,
+ *    with the end stops as the slider's limits (stop ERP/CFM from the stop stiffness and
+ *    damping, eq. 2.21 integrated implicitly) and a linear motor (rod, bore) on the same axis
+ *    that carries the friction of eq. 3.1 implicitly: a velocity row bounded by the
+ *    Coulomb + Stribeck magnitude whose CFM is the inverse slope of the law's linear region,
+ *    and an unbounded velocity row whose CFM is the inverse viscous coefficient;
+ *  - the hydraulic pressure force is applied as two equal and opposite forces on rod and bore
+ *    at one point of the cylinder axis; dWorldStep (direct LCP) with a stiff global CFM.
+ */
+#include "bhl/mech.h"
+
+#include "bhl/bhl.h"
+#include "bhl/hydraulics.h"
+
+#include <ode/ode.h>
+
+#include <math.h>
+#include <pthread.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifndef dDOUBLE
+#error "bhlsim needs ODE built in double precision"
+#endif
+
+/* numerical settings (not machine parameters) */
+/* global constraint force mixing.  Soft CFM makes pin loads wrong (field notes); measured
+ * on the synthetic loader (tests/physics/test_mech_statics.c), the pin-load error against
+ * the free-body solution is proportional to CFM / h: 1e-8 -> 1 %, ODE's default 1e-10 ->
+ * 1e-4, 1e-12 -> 1e-6 of the largest load; the redundant out-of-plane rows of the planar
+ * linkage still keep a regularisation of CFM / h = 1e-9 of a unit row */
+#define MECH_WORLD_CFM 1e-12
+/* global error reduction of the joint rows: ODE's default; loop closure stays ~1e-8 m */
+#ifndef MECH_WORLD_ERP
+#define MECH_WORLD_ERP 0.2
+#endif
+/* CFM of the friction row in stiction mode: as stiff as the joints */
+#define MECH_STICTION_CFM MECH_WORLD_CFM
+/* extension the poses must reproduce at creation, m */
+#define MECH_EXT_TOL 1e-6
+/* extensions equal to the model's initial ones within this use the model poses, m */
+#define MECH_INITIAL_TOL 1e-12
+/* inputs beyond this (N, Pa) are refused: a million times any hydraulic force, still far from
+ * where ODE's solver arithmetic overflows */
+#define MECH_INPUT_LIMIT 1e12
+/* a state beyond this (m, m/s, rad/s) has diverged: it is refused as non-finite before ODE's
+ * arithmetic overflows (ODE asserts on a non-finite quaternion) */
+#define MECH_DIVERGED 1e30
+/* state layout: per body position (3), quaternion (4), linear (3) and angular (3) velocity */
+#define MECH_BODY_STATE 13
+/* header of the state: step count */
+#define MECH_STATE_HEAD 1
+/* tail: the last step's loads (pins 2 per joint, friction 2, stop 2, contact bits 1) and each
+ * cylinder's rate at the start of the previous step (2) */
+#define MECH_STATE_LOADS(nj) (2 * (nj) + 7)
+
+/* ---------------------------------------------------------------- ODE, process-wide */
+
+/* ODE's global init and its handlers, reference counted over every live mechanism */
+static pthread_mutex_t ode_lock = PTHREAD_MUTEX_INITIALIZER;
+static int ode_users = 0;
+
+/* where an ODE error jumps to (ODE's error and debug handlers must not return) */
+static _Thread_local jmp_buf *ode_jump = NULL;
+static _Thread_local char ode_last[160];
+
+/* an ODE message: kept (the library never prints), the last one is in the error texts */
+static void ode_on_message(int num, const char *msg, va_list ap)
+{
+    (void)num;
+    vsnprintf(ode_last, sizeof ode_last, msg, ap);
+}
+
+/* an ODE error or internal error: keep the text, unwind to the guarded call */
+static void ode_on_error(int num, const char *msg, va_list ap)
+{
+    ode_on_message(num, msg, ap);
+    if (ode_jump) longjmp(*ode_jump, 1);
+    /* outside a guarded call ODE would exit(); there is nothing better than abort */
+    abort();
+}
+
+static int ode_acquire(char *err, size_t errlen)
+{
+    int ok = 1;
+    pthread_mutex_lock(&ode_lock);
+    if (ode_users == 0) {
+        dSetMessageHandler(ode_on_message);
+        dSetErrorHandler(ode_on_error);
+        dSetDebugHandler(ode_on_error);
+        ok = dInitODE2(0) != 0;
+    }
+    if (ok) ok = dAllocateODEDataForThread(dAllocateFlagBasicData) != 0;
+    if (ok) ode_users++;
+    pthread_mutex_unlock(&ode_lock);
+    if (!ok) snprintf(err, errlen, "mechanism: ODE initialisation failed");
+    return ok ? 0 : -1;
+}
+
+static void ode_release(void)
+{
+    pthread_mutex_lock(&ode_lock);
+    if (ode_users > 0 && --ode_users == 0) dCloseODE();
+    pthread_mutex_unlock(&ode_lock);
+}
+
+/* ---------------------------------------------------------------- the object */
+
+/* a cylinder in ODE */
+typedef struct mech_cyl {
+    int present;
+    const bhl_cylinder *hyd; /* friction and end-stop parameters */
+    const bhl_actuator *act;
+    int bore, rod;        /* body indices */
+    double base_local[3]; /* base-eye pin in the bore's ODE frame, m */
+    double eye_local[3];  /* rod-eye pin in the rod's ODE frame, m */
+    double x_create;      /* extension when the slider was created (its zero), m */
+    double lo, hi;        /* stops in slider coordinates, m */
+    double v_last;        /* extension rate at the start of the previous step, m/s */
+    dJointID slider;      /* (rod, bore): geometry and end stops */
+    dJointID motor;       /* (rod, bore): friction rows (axis 0 Coulomb, 1 viscous) */
+    dJointFeedback fb_motor;
+} mech_cyl;
+
+struct bhl_mech {
+    const bhl_model *m;
+    bhl_mech_opts opts;
+    double h;       /* s */
+    double payload; /* kg */
+    double gravity; /* applied, m/s^2 (0 when off) */
+    int nb, nj;
+    int broken;   /* an ODE error unwound a call: the world is unusable */
+    double steps; /* steps taken (exact in a double up to 2^53) */
+    dWorldID world;
+    dBodyID body[BHL_MAX_BODIES];
+    double cog_local[BHL_MAX_BODIES][3]; /* model COG in the ODE body frame, m */
+    double mass[BHL_MAX_BODIES];         /* ODE body mass (bucket with payload), kg */
+    double inertia[BHL_MAX_BODIES][9];   /* about the ODE body origin, body frame, kg m^2 */
+    double angle0[BHL_MAX_BODIES];       /* body angle at creation, rad */
+    double q_in[BHL_MAX_BODIES][4];      /* quaternion last handed to dBodySetQuaternion */
+    dJointID joint[BHL_MAX_JOINTS];      /* hinge or slider per model joint */
+    dJointFeedback fb[BHL_MAX_JOINTS];
+    int reversed[BHL_MAX_JOINTS]; /* ODE node 0 is model body[1] */
+    mech_cyl cyl[2];              /* 0 lift, 1 bucket */
+    double *prev;                 /* state before the step (rollback) */
+    double *init;                 /* state at creation (after the warm-up) */
+    bhl_mech_output out;
+};
+
+bhl_mech_opts bhl_mech_default_opts(void)
+{
+    bhl_mech_opts o;
+    memset(&o, 0, sizeof o);
+    o.friction = 1;
+    o.stops = 1;
+    o.gravity = 1;
+    o.stiction = 0;
+    return o;
+}
+
+/* ---------------------------------------------------------------- small helpers */
+
+/* finite and not diverged */
+static int sane3(const double *v)
+{
+    return fabs(v[0]) < MECH_DIVERGED && fabs(v[1]) < MECH_DIVERGED && fabs(v[2]) < MECH_DIVERGED;
+}
+
+/* world point of a body-frame point */
+static void body_point(dBodyID b, const double local[3], double w[3])
+{
+    dVector3 r;
+    dBodyGetRelPointPos(b, local[0], local[1], local[2], r);
+    w[0] = r[0], w[1] = r[1], w[2] = r[2];
+}
+
+/* world velocity of a body-frame point */
+static void body_point_vel(dBodyID b, const double local[3], double v[3])
+{
+    dVector3 r;
+    dBodyGetRelPointVel(b, local[0], local[1], local[2], r);
+    v[0] = r[0], v[1] = r[1], v[2] = r[2];
+}
+
+/* symmetric 3x3 inertia tensor from Ixx Iyy Izz Ixy Ixz Iyz */
+static void tensor(const double in[6], double t[9])
+{
+    t[0] = in[0], t[1] = in[3], t[2] = in[4];
+    t[3] = in[3], t[4] = in[1], t[5] = in[5];
+    t[6] = in[4], t[7] = in[5], t[8] = in[2];
+}
+
+/* Sylvester's criterion */
+static int positive_definite(const double t[9])
+{
+    double d1 = t[0], d2 = t[0] * t[4] - t[1] * t[3];
+    double d3 = t[0] * (t[4] * t[8] - t[5] * t[7]) - t[1] * (t[3] * t[8] - t[5] * t[6]) +
+                t[2] * (t[3] * t[7] - t[4] * t[6]);
+    return d1 > 0 && d2 > 0 && d3 > 0;
+}
+
+/* parallel-axis term m (|d|^2 E - d d^T) added to t */
+static void add_parallel_axis(double t[9], double m, const double d[3])
+{
+    double dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) t[3 * i + j] += m * ((i == j ? dd : 0.0) - d[i] * d[j]);
+}
+
+/* ---------------------------------------------------------------- validation */
+
+static int is_body(const bhl_mechanism *me, int b)
+{
+    return b >= 0 && b < me->n_bodies;
+}
+
+/* does joint j connect bodies a and b (either order) */
+static int joins(const bhl_joint *j, int a, int b)
+{
+    return (j->body[0] == a && j->body[1] == b) || (j->body[0] == b && j->body[1] == a);
+}
+
+static int joint_has(const bhl_joint *j, int b)
+{
+    return j->body[0] == b || j->body[1] == b;
+}
+
+static int validate_actuator(const bhl_model *m, const bhl_actuator *a, const char *name, char *err,
+                             size_t errlen)
+{
+    const bhl_mechanism *me = &m->mech;
+    if (a->slider_joint < 0) return 0; /* absent */
+    if (a->slider_joint >= me->n_joints || me->joints[a->slider_joint].type != BHL_PRISMATIC) {
+        snprintf(err, errlen, "mechanism: %s cylinder: slider_joint is not a prismatic joint",
+                 name);
+        return -1;
+    }
+    if (!is_body(me, a->bore_body) || !is_body(me, a->rod_body) || a->bore_body == a->rod_body) {
+        snprintf(err, errlen, "mechanism: %s cylinder: bore and rod must be two bodies", name);
+        return -1;
+    }
+    if (!joins(&me->joints[a->slider_joint], a->bore_body, a->rod_body)) {
+        snprintf(err, errlen,
+                 "mechanism: %s cylinder: slider joint '%s' does not join bore and rod", name,
+                 me->joints[a->slider_joint].name);
+        return -1;
+    }
+    if (a->base_joint < 0 || a->base_joint >= me->n_joints ||
+        me->joints[a->base_joint].type != BHL_REVOLUTE ||
+        !joint_has(&me->joints[a->base_joint], a->bore_body)) {
+        snprintf(err, errlen, "mechanism: %s cylinder: base_joint is not a revolute on the bore",
+                 name);
+        return -1;
+    }
+    if (a->rod_joint < 0 || a->rod_joint >= me->n_joints ||
+        me->joints[a->rod_joint].type != BHL_REVOLUTE ||
+        !joint_has(&me->joints[a->rod_joint], a->rod_body)) {
+        snprintf(err, errlen, "mechanism: %s cylinder: rod_joint is not a revolute on the rod",
+                 name);
+        return -1;
+    }
+    if (!(isfinite(a->closed_length) && a->closed_length > 0)) {
+        snprintf(err, errlen, "mechanism: %s cylinder: closed_length must be > 0", name);
+        return -1;
+    }
+    return 0;
+}
+
+static int validate_cylinder(const bhl_cylinder *c, const char *name, const bhl_mech_opts *o,
+                             double ext, char *err, size_t errlen)
+{
+    if (!(isfinite(c->stroke) && c->stroke > 0)) {
+        snprintf(err, errlen, "mechanism: %s cylinder: stroke must be > 0", name);
+        return -1;
+    }
+    if (!(isfinite(ext) && ext >= 0 && ext <= c->stroke)) {
+        snprintf(err, errlen, "mechanism: %s cylinder extension %g m outside the stroke 0..%g m",
+                 name, ext, c->stroke);
+        return -1;
+    }
+    if (o->stops && !(isfinite(c->stop_stiffness) && c->stop_stiffness > 0 &&
+                      isfinite(c->stop_damping) && c->stop_damping >= 0)) {
+        snprintf(err, errlen, "mechanism: %s cylinder: end stop needs stiffness > 0, damping >= 0",
+                 name);
+        return -1;
+    }
+    if (o->friction && !(isfinite(c->v_threshold) && c->v_threshold > 0 && isfinite(c->f_preload) &&
+                         c->f_preload >= 0 && isfinite(c->f_pressure) && c->f_pressure >= 0 &&
+                         isfinite(c->k_breakaway) && c->k_breakaway >= 1 && isfinite(c->c_v) &&
+                         c->c_v >= 0 && isfinite(c->f_viscous) && c->f_viscous >= 0)) {
+        snprintf(err, errlen, "mechanism: %s cylinder: friction parameters out of range (eq. 3.1)",
+                 name);
+        return -1;
+    }
+    return 0;
+}
+
+static int validate(const bhl_model *m, double lift_ext, double bucket_ext, double payload,
+                    double h, const bhl_mech_opts *o, char *err, size_t errlen)
+{
+    const bhl_mechanism *me = &m->mech;
+    if (me->n_bodies < 1 || me->n_bodies > BHL_MAX_BODIES || me->n_joints < 1 ||
+        me->n_joints > BHL_MAX_JOINTS) {
+        snprintf(err, errlen, "mechanism: the model has no linkage (%d bodies, %d joints)",
+                 me->n_bodies, me->n_joints);
+        return -1;
+    }
+    if (!(isfinite(h) && h > 0)) {
+        snprintf(err, errlen, "mechanism: step h = %g s must be > 0", h);
+        return -1;
+    }
+    if (!(isfinite(payload) && payload >= 0)) {
+        snprintf(err, errlen, "mechanism: payload %g kg must be >= 0", payload);
+        return -1;
+    }
+    if (!(isfinite(me->gravity) && me->gravity >= 0)) {
+        snprintf(err, errlen, "mechanism: gravity must be >= 0");
+        return -1;
+    }
+    /* bodies: positive mass, positive-definite inertia, finite pose */
+    for (int i = 0; i < me->n_bodies; i++) {
+        const bhl_body *b = &me->bodies[i];
+        double t[9];
+        tensor(b->inertia, t);
+        if (!(isfinite(b->mass) && b->mass > 0)) {
+            snprintf(err, errlen, "mechanism: body '%s': mass must be > 0", b->name);
+            return -1;
+        }
+        if (!(isfinite(b->cog[0]) && isfinite(b->cog[1]) && isfinite(b->angle))) {
+            snprintf(err, errlen, "mechanism: body '%s': pose is not finite", b->name);
+            return -1;
+        }
+        int fin = 1;
+        for (int k = 0; k < 6; k++) fin = fin && isfinite(b->inertia[k]);
+        if (!fin || !positive_definite(t)) {
+            snprintf(err, errlen, "mechanism: body '%s': inertia tensor is not positive definite",
+                     b->name);
+            return -1;
+        }
+    }
+    /* joints: bodies in range, two different ones, finite pins */
+    for (int j = 0; j < me->n_joints; j++) {
+        const bhl_joint *jt = &me->joints[j];
+        int a = jt->body[0], b = jt->body[1];
+        if (!(a == -1 || is_body(me, a)) || !(b == -1 || is_body(me, b)) || a == b) {
+            snprintf(err, errlen, "mechanism: joint '%s': bodies %d, %d are not two of 0..%d or -1",
+                     jt->name, a, b, me->n_bodies - 1);
+            return -1;
+        }
+        if (jt->type != BHL_REVOLUTE && jt->type != BHL_PRISMATIC) {
+            snprintf(err, errlen, "mechanism: joint '%s': unknown type", jt->name);
+            return -1;
+        }
+        if (jt->type == BHL_REVOLUTE && !(isfinite(jt->pos[0]) && isfinite(jt->pos[1]))) {
+            snprintf(err, errlen, "mechanism: joint '%s': pin position is not finite", jt->name);
+            return -1;
+        }
+    }
+    if (validate_actuator(m, &me->lift, "lift", err, errlen) ||
+        validate_actuator(m, &me->bucket, "bucket", err, errlen))
+        return -1;
+    /* every prismatic joint is a cylinder's: its axis comes from the cylinder's pins */
+    for (int j = 0; j < me->n_joints; j++) {
+        if (me->joints[j].type == BHL_PRISMATIC &&
+            !(j == me->lift.slider_joint || j == me->bucket.slider_joint)) {
+            snprintf(err, errlen, "mechanism: prismatic joint '%s' is not a cylinder's",
+                     me->joints[j].name);
+            return -1;
+        }
+    }
+    if (me->lift.slider_joint >= 0 && me->lift.slider_joint == me->bucket.slider_joint) {
+        snprintf(err, errlen, "mechanism: lift and bucket cylinders share a slider joint");
+        return -1;
+    }
+    if (me->lift.slider_joint >= 0 &&
+        validate_cylinder(&m->hyd.lift, "lift", o, lift_ext, err, errlen))
+        return -1;
+    if (me->bucket.slider_joint >= 0 &&
+        validate_cylinder(&m->hyd.bucket, "bucket", o, bucket_ext, err, errlen))
+        return -1;
+    if (payload > 0 && !is_body(me, me->bucket_body)) {
+        snprintf(err, errlen, "mechanism: a payload needs a bucket body");
+        return -1;
+    }
+    if (payload > 0) {
+        double t[9];
+        tensor(me->payload_inertia, t);
+        int fin = isfinite(me->payload_cog[0]) && isfinite(me->payload_cog[1]);
+        for (int k = 0; k < 6; k++) fin = fin && isfinite(me->payload_inertia[k]);
+        if (!fin || !positive_definite(t)) {
+            snprintf(err, errlen, "mechanism: payload inertia per kg is not positive definite");
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* ---------------------------------------------------------------- poses */
+
+/* body poses at the requested extensions: the model's own at its initial extensions, else
+ * the position solver of kin.h */
+static int initial_poses(const bhl_model *m, double lift_ext, double bucket_ext, bhl_pose *p,
+                         char *err, size_t errlen)
+{
+    const bhl_mechanism *me = &m->mech;
+    int at_initial = (me->lift.slider_joint < 0 ||
+                      fabs(lift_ext - me->lift.initial_extension) <= MECH_INITIAL_TOL) &&
+                     (me->bucket.slider_joint < 0 ||
+                      fabs(bucket_ext - me->bucket.initial_extension) <= MECH_INITIAL_TOL);
+    if (at_initial) {
+        for (int i = 0; i < me->n_bodies; i++) {
+            p[i].x = me->bodies[i].cog[0];
+            p[i].y = me->bodies[i].cog[1];
+            p[i].angle = me->bodies[i].angle;
+        }
+        return 0;
+    }
+    snprintf(err, errlen,
+             "mechanism: extensions other than the initial ones need the position solver "
+             "(bhl_kin_solve), not available yet");
+    return -1;
+}
+
+/* world position of joint j's pin, carried by body b from the model's initial pose to pose p */
+static void pin_at(const bhl_model *m, const bhl_pose *p, int j, int b, double w[3])
+{
+    const bhl_joint *jt = &m->mech.joints[j];
+    if (b < 0) {
+        w[0] = jt->pos[0], w[1] = jt->pos[1], w[2] = 0;
+        return;
+    }
+    const bhl_body *bd = &m->mech.bodies[b];
+    double dx = jt->pos[0] - bd->cog[0], dy = jt->pos[1] - bd->cog[1];
+    double c0 = cos(bd->angle), s0 = sin(bd->angle);
+    double lx = c0 * dx + s0 * dy, ly = -s0 * dx + c0 * dy; /* in the body frame */
+    double c = cos(p[b].angle), s = sin(p[b].angle);
+    w[0] = p[b].x + c * lx - s * ly;
+    w[1] = p[b].y + s * lx + c * ly;
+    w[2] = 0;
+}
+
+/* ---------------------------------------------------------------- guarded ODE calls */
+
+/* run fn under the ODE error handler's unwind target; -1 when ODE raised an error */
+static int guarded(void (*fn)(void *), void *arg)
+{
+    jmp_buf here;
+    jmp_buf *volatile outer = ode_jump;
+    if (setjmp(here)) {
+        ode_jump = outer;
+        return -1;
+    }
+    ode_jump = &here;
+    fn(arg);
+    ode_jump = outer;
+    return 0;
+}
+
+/* ---------------------------------------------------------------- building */
+
+typedef struct build_ctx {
+    bhl_mech *mc;
+    const bhl_pose *pose;
+    double lift_ext, bucket_ext;
+    int ok;
+    char *err;
+    size_t errlen;
+} build_ctx;
+
+/* bodies: mass properties at the COG (the bucket's combined with the payload) */
+static void build_bodies(bhl_mech *mc, const bhl_pose *pose)
+{
+    const bhl_mechanism *me = &mc->m->mech;
+    for (int i = 0; i < mc->nb; i++) {
+        const bhl_body *bd = &me->bodies[i];
+        double t[9], mass = bd->mass, shift[3] = {0, 0, 0};
+        tensor(bd->inertia, t);
+        /* payload spread in the bucket: combined COG and inertia about it (parallel axes) */
+        if (i == me->bucket_body && mc->payload > 0) {
+            double mp = mc->payload, tp[9];
+            double pc[3] = {me->payload_cog[0], me->payload_cog[1], 0};
+            tensor(me->payload_inertia, tp);
+            mass = bd->mass + mp;
+            for (int k = 0; k < 3; k++) shift[k] = mp * pc[k] / mass;
+            double to_body[3] = {-shift[0], -shift[1], -shift[2]};
+            double to_pay[3] = {pc[0] - shift[0], pc[1] - shift[1], pc[2] - shift[2]};
+            add_parallel_axis(t, bd->mass, to_body);
+            for (int k = 0; k < 9; k++) t[k] += mp * tp[k];
+            add_parallel_axis(t, mp, to_pay);
+        }
+        mc->mass[i] = mass;
+        memcpy(mc->inertia[i], t, sizeof t);
+        mc->cog_local[i][0] = -shift[0];
+        mc->cog_local[i][1] = -shift[1];
+        mc->cog_local[i][2] = 0;
+        mc->angle0[i] = pose[i].angle;
+
+        dBodyID b = dBodyCreate(mc->world);
+        mc->body[i] = b;
+        dMass dm;
+        dMassSetParameters(&dm, mass, 0, 0, 0, t[0], t[4], t[8], t[1], t[2], t[5]);
+        dBodySetMass(b, &dm);
+        /* rotation about z by the body angle; origin at the (combined) COG */
+        double c = cos(pose[i].angle), s = sin(pose[i].angle);
+        double half = 0.5 * pose[i].angle;
+        mc->q_in[i][0] = cos(half), mc->q_in[i][1] = 0, mc->q_in[i][2] = 0;
+        mc->q_in[i][3] = sin(half);
+        dBodySetQuaternion(b, mc->q_in[i]);
+        dBodySetPosition(b, pose[i].x + c * shift[0] - s * shift[1],
+                         pose[i].y + s * shift[0] + c * shift[1], 0);
+        dBodySetLinearVel(b, 0, 0, 0);
+        dBodySetAngularVel(b, 0, 0, 0);
+    }
+}
+
+/* a body-frame point of ODE body i at world point w */
+static void to_local(bhl_mech *mc, int i, const double w[3], double local[3])
+{
+    dVector3 r;
+    dBodyGetPosRelPoint(mc->body[i], w[0], w[1], w[2], r);
+    local[0] = r[0], local[1] = r[1], local[2] = r[2];
+}
+
+/* a cylinder: slider with end stops, friction motor; its pins define the axis */
+static int build_cylinder(bhl_mech *mc, int k, const bhl_pose *pose, double ext, char *err,
+                          size_t errlen)
+{
+    const bhl_mechanism *me = &mc->m->mech;
+    const bhl_actuator *a = k == 0 ? &me->lift : &me->bucket;
+    mech_cyl *cy = &mc->cyl[k];
+    memset(cy, 0, sizeof *cy);
+    if (a->slider_joint < 0) return 0;
+    cy->present = 1;
+    cy->act = a;
+    cy->hyd = k == 0 ? &mc->m->hyd.lift : &mc->m->hyd.bucket;
+    cy->bore = a->bore_body;
+    cy->rod = a->rod_body;
+
+    /* the pins that define the axis */
+    double pb[3], pr[3];
+    pin_at(mc->m, pose, a->base_joint, a->bore_body, pb);
+    pin_at(mc->m, pose, a->rod_joint, a->rod_body, pr);
+    to_local(mc, cy->bore, pb, cy->base_local);
+    to_local(mc, cy->rod, pr, cy->eye_local);
+    double ax = pr[0] - pb[0], ay = pr[1] - pb[1], len = hypot(ax, ay);
+    cy->x_create = len - a->closed_length;
+    if (!(len > 0) || fabs(cy->x_create - ext) > MECH_EXT_TOL) {
+        snprintf(err, errlen, "mechanism: %s cylinder: pins give extension %.6f m, expected %.6f m",
+                 k == 0 ? "lift" : "bucket", cy->x_create, ext);
+        return -1;
+    }
+    ax /= len, ay /= len;
+
+    /* slider (rod, bore): its position grows with the extension; zero at creation */
+    cy->slider = dJointCreateSlider(mc->world, 0);
+    dJointAttach(cy->slider, mc->body[cy->rod], mc->body[cy->bore]);
+    dJointSetSliderAxis(cy->slider, ax, ay, 0);
+    cy->lo = -cy->x_create;
+    cy->hi = cy->hyd->stroke - cy->x_create;
+    if (mc->opts.stops) {
+        /* eq. 2.21 as a stop row: ERP = hK/(hK+D), CFM = 1/(hK+D) (implicit spring-damper) */
+        double hk = mc->h * cy->hyd->stop_stiffness, d = cy->hyd->stop_damping;
+        dJointSetSliderParam(cy->slider, dParamLoStop, cy->lo);
+        dJointSetSliderParam(cy->slider, dParamHiStop, cy->hi);
+        dJointSetSliderParam(cy->slider, dParamStopERP, hk / (hk + d));
+        dJointSetSliderParam(cy->slider, dParamStopCFM, 1.0 / (hk + d));
+        dJointSetSliderParam(cy->slider, dParamBounce, 0);
+    }
+
+    /* friction motor (rod, bore) on the same axis, fixed in the rod's frame */
+    cy->motor = dJointCreateLMotor(mc->world, 0);
+    dJointAttach(cy->motor, mc->body[cy->rod], mc->body[cy->bore]);
+    dJointSetLMotorNumAxes(cy->motor, 2);
+    dJointSetLMotorAxis(cy->motor, 0, 1, ax, ay, 0);
+    dJointSetLMotorAxis(cy->motor, 1, 1, ax, ay, 0);
+    dJointSetLMotorParam(cy->motor, dParamFMax, 0);
+    dJointSetLMotorParam(cy->motor, dParamFMax2, 0);
+    dJointSetLMotorParam(cy->motor, dParamVel, 0);
+    dJointSetLMotorParam(cy->motor, dParamVel2, 0);
+    dJointSetFeedback(cy->motor, &cy->fb_motor);
+    mc->joint[a->slider_joint] = cy->slider;
+    mc->reversed[a->slider_joint] = me->joints[a->slider_joint].body[0] != cy->rod;
+    return 0;
+}
+
+static void build(void *arg)
+{
+    build_ctx *bc = arg;
+    bhl_mech *mc = bc->mc;
+    const bhl_mechanism *me = &mc->m->mech;
+
+    mc->world = dWorldCreate();
+    dWorldSetGravity(mc->world, 0, -mc->gravity, 0);
+    dWorldSetCFM(mc->world, MECH_WORLD_CFM);
+    dWorldSetERP(mc->world, MECH_WORLD_ERP);
+    dWorldSetAutoDisableFlag(mc->world, 0);
+    build_bodies(mc, bc->pose);
+
+    /* revolutes: hinges about +z at the pin; a chassis joint is attached (body, world) */
+    for (int j = 0; j < mc->nj; j++) {
+        const bhl_joint *jt = &me->joints[j];
+        if (jt->type != BHL_REVOLUTE) continue;
+        int a = jt->body[0], b = jt->body[1];
+        double w[3];
+        pin_at(mc->m, bc->pose, j, a >= 0 ? a : b, w);
+        dJointID h = dJointCreateHinge(mc->world, 0);
+        if (a < 0) {
+            dJointAttach(h, mc->body[b], 0);
+            mc->reversed[j] = 1;
+        } else {
+            dJointAttach(h, mc->body[a], b >= 0 ? mc->body[b] : 0);
+        }
+        dJointSetHingeAnchor(h, w[0], w[1], w[2]);
+        dJointSetHingeAxis(h, 0, 0, 1);
+        mc->joint[j] = h;
+    }
+    if (build_cylinder(mc, 0, bc->pose, bc->lift_ext, bc->err, bc->errlen) ||
+        build_cylinder(mc, 1, bc->pose, bc->bucket_ext, bc->err, bc->errlen))
+        return;
+    for (int j = 0; j < mc->nj; j++) dJointSetFeedback(mc->joint[j], &mc->fb[j]);
+    bc->ok = 1;
+}
+
+/* ---------------------------------------------------------------- state */
+
+int bhl_mech_state_size(const bhl_mech *mc)
+{
+    return MECH_STATE_HEAD + MECH_BODY_STATE * mc->nb + MECH_STATE_LOADS(mc->nj);
+}
+
+void bhl_mech_get_state(const bhl_mech *mc, double *s)
+{
+    s[0] = mc->steps;
+    double *p = s + MECH_STATE_HEAD;
+    for (int i = 0; i < mc->nb; i++, p += MECH_BODY_STATE) {
+        const dReal *x = dBodyGetPosition(mc->body[i]);
+        const dReal *v = dBodyGetLinearVel(mc->body[i]);
+        const dReal *w = dBodyGetAngularVel(mc->body[i]);
+        memcpy(p, x, 3 * sizeof *p);
+        memcpy(p + 3, mc->q_in[i], 4 * sizeof *p);
+        memcpy(p + 7, v, 3 * sizeof *p);
+        memcpy(p + 10, w, 3 * sizeof *p);
+    }
+    /* the last step's loads, so that the outputs restore too */
+    for (int j = 0; j < mc->nj; j++) *p++ = mc->out.pin[j][0], *p++ = mc->out.pin[j][1];
+    *p++ = mc->out.friction_lift, *p++ = mc->out.friction_bucket;
+    *p++ = mc->out.stop_lift, *p++ = mc->out.stop_bucket;
+    *p++ = mc->out.stop_contact;
+    *p++ = mc->cyl[0].v_last, *p++ = mc->cyl[1].v_last;
+}
+
+static void update_outputs(bhl_mech *mc);
+
+/* write a state into the world without checks (the quaternion goes through the same
+ * dBodySetQuaternion as after every step, so the world state is bit-identical) */
+static void put_state(bhl_mech *mc, const double *s)
+{
+    mc->steps = s[0];
+    const double *p = s + MECH_STATE_HEAD;
+    for (int i = 0; i < mc->nb; i++, p += MECH_BODY_STATE) {
+        dBodySetPosition(mc->body[i], p[0], p[1], p[2]);
+        memcpy(mc->q_in[i], p + 3, 4 * sizeof *p);
+        dBodySetQuaternion(mc->body[i], mc->q_in[i]);
+        dBodySetLinearVel(mc->body[i], p[7], p[8], p[9]);
+        dBodySetAngularVel(mc->body[i], p[10], p[11], p[12]);
+    }
+    for (int j = 0; j < mc->nj; j++) mc->out.pin[j][0] = *p++, mc->out.pin[j][1] = *p++;
+    mc->out.friction_lift = *p++, mc->out.friction_bucket = *p++;
+    mc->out.stop_lift = *p++, mc->out.stop_bucket = *p++;
+    mc->out.stop_contact = (int)*p++;
+    mc->cyl[0].v_last = *p++, mc->cyl[1].v_last = *p++;
+    update_outputs(mc);
+}
+
+int bhl_mech_set_state(bhl_mech *mc, const double *s)
+{
+    int n = bhl_mech_state_size(mc);
+    for (int k = 0; k < n; k++)
+        if (!isfinite(s[k])) return BHL_EINVAL;
+    if (!(s[0] >= 0)) return BHL_EINVAL;
+    for (int i = 0; i < mc->nb; i++) {
+        const double *q = s + MECH_STATE_HEAD + MECH_BODY_STATE * i + 3;
+        if (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3] == 0) return BHL_EINVAL;
+    }
+    if (mc->broken) return BHL_ESOLVER;
+    put_state(mc, s);
+    return BHL_OK;
+}
+
+/* ---------------------------------------------------------------- outputs */
+
+/* extension (m) and its rate (m/s) of a cylinder from its pins */
+static void cyl_motion(const bhl_mech *mc, const mech_cyl *cy, double *x, double *v, double u[3],
+                       double eye[3])
+{
+    double pb[3], pr[3], vb[3], vr[3];
+    body_point(mc->body[cy->bore], cy->base_local, pb);
+    body_point(mc->body[cy->rod], cy->eye_local, pr);
+    body_point_vel(mc->body[cy->bore], cy->base_local, vb);
+    body_point_vel(mc->body[cy->rod], cy->eye_local, vr);
+    double d[3] = {pr[0] - pb[0], pr[1] - pb[1], pr[2] - pb[2]};
+    double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    for (int k = 0; k < 3; k++) u[k] = d[k] / len, eye[k] = pr[k];
+    *x = len - cy->act->closed_length;
+    *v = u[0] * (vr[0] - vb[0]) + u[1] * (vr[1] - vb[1]) + u[2] * (vr[2] - vb[2]);
+}
+
+/* poses, velocities, extensions, energies, bucket COG from the bodies' state */
+static void update_outputs(bhl_mech *mc)
+{
+    bhl_mech_output *o = &mc->out;
+    const bhl_mechanism *me = &mc->m->mech;
+    o->t = mc->steps * mc->h;
+    double ke = 0, pe = 0;
+    for (int i = 0; i < mc->nb; i++) {
+        dBodyID b = mc->body[i];
+        const dReal *R = dBodyGetRotation(b);
+        const dReal *x = dBodyGetPosition(b);
+        const dReal *v = dBodyGetLinearVel(b);
+        const dReal *w = dBodyGetAngularVel(b);
+        double cog[3], vc[3];
+        body_point(b, mc->cog_local[i], cog);
+        body_point_vel(b, mc->cog_local[i], vc);
+        /* the body angle near its creation angle: rotations of a loader body stay < pi */
+        double a = atan2(R[4], R[0]);
+        o->body[i].x = cog[0];
+        o->body[i].y = cog[1];
+        o->body[i].angle = mc->angle0[i] + remainder(a - mc->angle0[i], 2 * M_PI);
+        o->vel[i][0] = vc[0];
+        o->vel[i][1] = vc[1];
+        o->vel[i][2] = w[2];
+        /* kinetic: 1/2 m v.v + 1/2 w_b . I w_b; potential m g y (the origin is the datum) */
+        double wb[3], iw[3];
+        for (int k = 0; k < 3; k++) wb[k] = R[k] * w[0] + R[4 + k] * w[1] + R[8 + k] * w[2];
+        for (int k = 0; k < 3; k++)
+            iw[k] = mc->inertia[i][3 * k] * wb[0] + mc->inertia[i][3 * k + 1] * wb[1] +
+                    mc->inertia[i][3 * k + 2] * wb[2];
+        ke += 0.5 * mc->mass[i] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) +
+              0.5 * (wb[0] * iw[0] + wb[1] * iw[1] + wb[2] * iw[2]);
+        pe += mc->mass[i] * mc->gravity * x[1];
+    }
+    o->kinetic_energy = ke;
+    o->potential_energy = pe;
+    /* the bucket body's ODE origin is the bucket + payload COG */
+    if (is_body(me, me->bucket_body)) {
+        const dReal *x = dBodyGetPosition(mc->body[me->bucket_body]);
+        o->bucket_cog[0] = x[0];
+        o->bucket_cog[1] = x[1];
+    }
+    double u[3], eye[3];
+    o->x_lift = o->v_lift = o->x_bucket = o->v_bucket = 0;
+    if (mc->cyl[0].present) cyl_motion(mc, &mc->cyl[0], &o->x_lift, &o->v_lift, u, eye);
+    if (mc->cyl[1].present) cyl_motion(mc, &mc->cyl[1], &o->x_bucket, &o->v_bucket, u, eye);
+}
+
+/* the step's loads from the joint feedback */
+static void update_loads(bhl_mech *mc, const double axis[2][3], int contact)
+{
+    bhl_mech_output *o = &mc->out;
+    const bhl_mechanism *me = &mc->m->mech;
+    for (int j = 0; j < mc->nj; j++) {
+        const dJointFeedback *f = &mc->fb[j];
+        double fx, fy;
+        if (me->joints[j].type == BHL_REVOLUTE) {
+            /* f1 is on ODE node 0: model body[0], or the body of a (chassis, body) joint */
+            fx = mc->reversed[j] ? -f->f1[0] : f->f1[0];
+            fy = mc->reversed[j] ? -f->f1[1] : f->f1[1];
+        } else {
+            /* cylinder: slider (transverse + stop) and friction motor, on rod or bore */
+            const mech_cyl *cy = j == me->lift.slider_joint ? &mc->cyl[0] : &mc->cyl[1];
+            const dJointFeedback *g = &cy->fb_motor;
+            fx = mc->reversed[j] ? f->f2[0] + g->f2[0] : f->f1[0] + g->f1[0];
+            fy = mc->reversed[j] ? f->f2[1] + g->f2[1] : f->f1[1] + g->f1[1];
+        }
+        o->pin[j][0] = fx;
+        o->pin[j][1] = fy;
+    }
+    /* axial components on the rod: the slider's only axial row is the stop */
+    double fr[2] = {0, 0}, st[2] = {0, 0};
+    for (int k = 0; k < 2; k++) {
+        const mech_cyl *cy = &mc->cyl[k];
+        if (!cy->present) continue;
+        const dJointFeedback *fs = &mc->fb[cy->act->slider_joint], *fm = &cy->fb_motor;
+        fr[k] = fm->f1[0] * axis[k][0] + fm->f1[1] * axis[k][1] + fm->f1[2] * axis[k][2];
+        st[k] = fs->f1[0] * axis[k][0] + fs->f1[1] * axis[k][1] + fs->f1[2] * axis[k][2];
+    }
+    o->friction_lift = fr[0], o->friction_bucket = fr[1];
+    o->stop_lift = st[0], o->stop_bucket = st[1];
+    o->stop_contact = contact;
+}
+
+/* ---------------------------------------------------------------- step */
+
+typedef struct step_ctx {
+    bhl_mech *mc;
+    const bhl_mech_input *in;
+    double axis[2][3];
+    int contact;
+    int ok;
+} step_ctx;
+
+/* friction rows of eq. 3.1 for the coming step; v is the rate expected at its end */
+static void set_friction(bhl_mech *mc, const mech_cyl *cy, double v, const double p[2])
+{
+    const bhl_cylinder *c = cy->hyd;
+    double fmax = 0, cfm = MECH_STICTION_CFM, fvis = 0;
+    if (mc->opts.friction) {
+        /* Coulomb + Stribeck magnitude bounds the row; its CFM gives the law's linear region
+         * |v| <= v_th the slope F_C(v_th) / v_th (the viscous row adds f_v) */
+        fmax = bhl_cyl_friction_coulomb(c, v, p[0], p[1]);
+        double f_th = bhl_cyl_friction_coulomb(c, c->v_threshold, p[0], p[1]);
+        if (!mc->opts.stiction && f_th > 0) cfm = c->v_threshold / f_th;
+        fvis = c->f_viscous;
+    }
+    dJointSetLMotorParam(cy->motor, dParamFMax, fmax > 0 ? fmax : 0);
+    dJointSetLMotorParam(cy->motor, dParamCFM, cfm);
+    /* viscous part f_v v: an unbounded damper row, CFM = 1 / f_v */
+    dJointSetLMotorParam(cy->motor, dParamFMax2, fvis > 0 ? dInfinity : 0);
+    dJointSetLMotorParam(cy->motor, dParamCFM2, fvis > 0 ? 1.0 / fvis : MECH_STICTION_CFM);
+}
+
+static void step_body(void *arg)
+{
+    step_ctx *sc = arg;
+    bhl_mech *mc = sc->mc;
+    const bhl_mech_input *in = sc->in;
+    for (int k = 0; k < 2; k++) {
+        mech_cyl *cy = &mc->cyl[k];
+        if (!cy->present) continue;
+        double x, v, eye[3];
+        cyl_motion(mc, cy, &x, &v, sc->axis[k], eye);
+        /* the Stribeck magnitude at the end-of-step rate, extrapolated from the last two */
+        set_friction(mc, cy, 2 * v - cy->v_last, k == 0 ? in->p_lift : in->p_bucket);
+        cy->v_last = v;
+        /* the stop row is active when ODE's slider position is at or past a stop */
+        if (mc->opts.stops) {
+            double s = dJointGetSliderPosition(cy->slider);
+            if (s <= cy->lo || s >= cy->hi) sc->contact |= 1 << k;
+        }
+        /* pressure force: equal and opposite on rod and bore at one point of the axis */
+        double f = k == 0 ? in->f_lift : in->f_bucket;
+        const double *u = sc->axis[k];
+        dBodyAddForceAtPos(mc->body[cy->rod], f * u[0], f * u[1], f * u[2], eye[0], eye[1], eye[2]);
+        dBodyAddForceAtPos(mc->body[cy->bore], -f * u[0], -f * u[1], -f * u[2], eye[0], eye[1],
+                           eye[2]);
+    }
+    sc->ok = dWorldStep(mc->world, mc->h) != 0;
+    /* the quaternion as ODE left it, normalised once more through the public setter: the
+     * checkpoint stores it and restoring repeats exactly this call */
+    for (int i = 0; i < mc->nb; i++) {
+        memcpy(mc->q_in[i], dBodyGetQuaternion(mc->body[i]), sizeof mc->q_in[i]);
+        dBodySetQuaternion(mc->body[i], mc->q_in[i]);
+    }
+}
+
+/* every body's position, velocities and quaternion finite and not diverged */
+static int state_sane(const bhl_mech *mc)
+{
+    for (int i = 0; i < mc->nb; i++) {
+        dBodyID b = mc->body[i];
+        if (!sane3(dBodyGetPosition(b)) || !sane3(dBodyGetLinearVel(b)) ||
+            !sane3(dBodyGetAngularVel(b)) || !sane3(mc->q_in[i]) || !sane3(mc->q_in[i] + 1))
+            return 0;
+    }
+    return 1;
+}
+
+int bhl_mech_step(bhl_mech *mc, const bhl_mech_input *in)
+{
+    if (mc->broken) return BHL_ESOLVER;
+    const double u[6] = {in->f_lift,    in->f_bucket,    in->p_lift[0],
+                         in->p_lift[1], in->p_bucket[0], in->p_bucket[1]};
+    for (int k = 0; k < 6; k++)
+        if (!(fabs(u[k]) <= MECH_INPUT_LIMIT)) return BHL_EINVAL;
+    bhl_mech_get_state(mc, mc->prev);
+    step_ctx sc;
+    memset(&sc, 0, sizeof sc);
+    sc.mc = mc;
+    sc.in = in;
+    if (guarded(step_body, &sc) || !sc.ok) {
+        mc->broken = 1;
+        return BHL_ESOLVER;
+    }
+    mc->steps += 1;
+    if (!state_sane(mc)) {
+        /* roll back: the object stays usable at the state before the step */
+        put_state(mc, mc->prev);
+        return BHL_ENONFINITE;
+    }
+    update_outputs(mc);
+    update_loads(mc, (const double(*)[3])sc.axis, sc.contact);
+    return BHL_OK;
+}
+
+const bhl_mech_output *bhl_mech_out(const bhl_mech *mc)
+{
+    return &mc->out;
+}
+
+/* ---------------------------------------------------------------- create / destroy */
+
+static void destroy_world(void *arg)
+{
+    bhl_mech *mc = arg;
+    if (mc->world) dWorldDestroy(mc->world);
+    mc->world = NULL;
+}
+
+void bhl_mech_destroy(bhl_mech *mc)
+{
+    if (!mc) return;
+    /* after an ODE error the world may be inconsistent: destroying it is still tried */
+    if (mc->world) guarded(destroy_world, mc);
+    free(mc->prev);
+    free(mc->init);
+    free(mc);
+    ode_release();
+}
+
+/* one step so that ODE sizes its work memory now (it sizes it for every row a joint can
+ * have, limits and motors included), so that later steps allocate nothing */
+typedef struct warm_ctx {
+    bhl_mech *mc;
+    int ok;
+} warm_ctx;
+
+static void warm_up(void *arg)
+{
+    warm_ctx *wc = arg;
+    wc->ok = dWorldStep(wc->mc->world, wc->mc->h) != 0;
+}
+
+bhl_mech *bhl_mech_create(const bhl_model *m, double lift_ext, double bucket_ext, double payload_kg,
+                          double h, const bhl_mech_opts *opts, char *err, size_t errlen)
+{
+    char scratch[BHL_ERRLEN];
+    if (!err || errlen == 0) err = scratch, errlen = sizeof scratch;
+    err[0] = 0;
+    if (!m) {
+        snprintf(err, errlen, "mechanism: no model");
+        return NULL;
+    }
+    bhl_mech_opts o = opts ? *opts : bhl_mech_default_opts();
+    if (validate(m, lift_ext, bucket_ext, payload_kg, h, &o, err, errlen)) return NULL;
+    bhl_pose pose[BHL_MAX_BODIES];
+    if (initial_poses(m, lift_ext, bucket_ext, pose, err, errlen)) return NULL;
+    if (ode_acquire(err, errlen)) return NULL;
+
+    bhl_mech *mc = calloc(1, sizeof *mc);
+    if (!mc) {
+        ode_release();
+        snprintf(err, errlen, "mechanism: out of memory");
+        return NULL;
+    }
+    mc->m = m;
+    mc->opts = o;
+    mc->h = h;
+    mc->payload = payload_kg;
+    mc->gravity = o.gravity ? m->mech.gravity : 0;
+    mc->nb = m->mech.n_bodies;
+    mc->nj = m->mech.n_joints;
+    int n = bhl_mech_state_size(mc);
+    mc->prev = calloc((size_t)n, sizeof *mc->prev);
+    mc->init = calloc((size_t)n, sizeof *mc->init);
+    if (!mc->prev || !mc->init) {
+        bhl_mech_destroy(mc);
+        snprintf(err, errlen, "mechanism: out of memory");
+        return NULL;
+    }
+
+    /* build the world, size ODE's memory with one step, return to the initial state */
+    build_ctx bc = {mc, pose, lift_ext, bucket_ext, 0, err, errlen};
+    ode_last[0] = 0;
+    if (guarded(build, &bc)) {
+        snprintf(err, errlen, "mechanism: ODE failed building the world: %s", ode_last);
+        mc->broken = 1;
+        bhl_mech_destroy(mc);
+        return NULL;
+    }
+    if (!bc.ok) {
+        bhl_mech_destroy(mc);
+        return NULL;
+    }
+    update_outputs(mc);
+    bhl_mech_get_state(mc, mc->init);
+    warm_ctx wc = {mc, 0};
+    if (guarded(warm_up, &wc) || !wc.ok) {
+        snprintf(err, errlen, "mechanism: ODE failed its first step: %s", ode_last);
+        mc->broken = 1;
+        bhl_mech_destroy(mc);
+        return NULL;
+    }
+    put_state(mc, mc->init);
+    return mc;
+}
