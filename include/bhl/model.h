@@ -221,9 +221,24 @@ typedef struct bhl_render_def {
 
 /* ---------------------------------------------------------------- operator */
 
+/* one lever's lever -> spool curve: no spool travel inside the dead band; beyond it the spool
+ * jumps to spool_edge and rises progressively to spool_full at full lever travel,
+ *   spool = sign(l) (spool_edge + (spool_full - spool_edge) u^exponent),
+ *   u = (|l| - dead_band) / (1 - dead_band)   for |l| >= dead_band, l in [-1, 1] */
+typedef struct bhl_lever_def {
+    double dead_band;  /* lever travel around neutral with no spool travel, fraction, - */
+    double exponent;   /* progression of the curve beyond the dead band (1: linear), - */
+    double spool_edge; /* spool displacement at the edge of the dead band, m */
+    double spool_full; /* spool displacement at full lever travel, m */
+} bhl_lever_def;
+
 /* operator station: lever -> spool mapping, idle throttle (the "operator" block) */
 typedef struct bhl_operator_def {
-    int present; /* the machine description has an "operator" block */
+    int present;          /* the machine description has an "operator" block */
+    bhl_lever_def lift;   /* + lever raises the arm */
+    bhl_lever_def bucket; /* + lever extends the bucket cylinder */
+    double throttle_idle; /* throttle (0..1) with the throttle lever at 0 (idle stop), - */
+    double throttle_full; /* throttle (0..1) with the throttle lever at 1 (full stop), - */
 } bhl_operator_def;
 
 /* ---------------------------------------------------------------- the machine */
