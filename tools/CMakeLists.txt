@@ -6,3 +6,7 @@ function(bhl_tool name)
 endfunction()
 
 bhl_tool(bench_circuit bench_circuit.c)
+
+# mechanism: mesh generator and kinematics designer
+bhl_tool(meshgen meshgen.c)
+bhl_tool(kinematics kinematics.c)

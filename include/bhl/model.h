@@ -207,6 +207,7 @@ typedef struct bhl_mechanism {
     double payload_cog[2];     /* m */
     double payload_inertia[6]; /* per kg of payload, about payload_cog: Ixx..Iyz, m^2 */
     double rated_payload;      /* rated payload of the thesis case study, kg */
+    double design_pressure;    /* system pressure of the static design loads (eq. 5.1), Pa */
     /* static meshes drawn with the machine */
     int n_context;
     bhl_static_mesh context[BHL_MAX_STATIC];

@@ -12,13 +12,13 @@
 #include <string.h>
 
 /* unit conversions from file units to SI */
-#define MM 1e-3
+#define MM  1e-3
 #define DEG (M_PI / 180.0)
 
-#define PIN_MIN_GAP 1e-3    /* pins of one body closer than this coincide, m */
-#define LOOP_TOL 0.5e-3     /* closed length + initial extension vs pin distance, m */
-#define REQUIRED_DOF 2      /* thesis §3: a two degree of freedom mechanism */
-#define INERTIA_REL_TOL 1e-9 /* slack of the triangle inequalities, relative */
+#define PIN_MIN_GAP     1e-3   /* pins of one body closer than this coincide, m */
+#define LOOP_TOL        0.5e-3 /* closed length + initial extension vs pin distance, m */
+#define REQUIRED_DOF    2      /* thesis §3: a two degree of freedom mechanism */
+#define INERTIA_REL_TOL 1e-9   /* slack of the triangle inequalities, relative */
 
 /* a body index by name; -1 for "chassis"; -2 when unknown */
 static int body_index(const bhl_mechanism *me, const char *name)
@@ -204,8 +204,9 @@ static void load_cylinder(bhl_jobj *cyls, const char *key, bhl_model *m, bhl_act
     }
     a->stroke = stroke;
     if (a->initial_extension < 0 || a->initial_extension > stroke) {
-        bhl_jobj_fail(&o, "initial_extension_mm", "must lie within [0, stroke] = [0, %.1f] mm (is %.1f)",
-                      stroke / MM, a->initial_extension / MM);
+        bhl_jobj_fail(&o, "initial_extension_mm",
+                      "must lie within [0, stroke] = [0, %.1f] mm (is %.1f)", stroke / MM,
+                      a->initial_extension / MM);
         return;
     }
     /* the loop must close at the initial position */
@@ -234,9 +235,9 @@ static void load_payload(bhl_jobj *o, bhl_mechanism *me)
 {
     int n = 0;
     bhl_jobj_pnum(o, "rated_kg", 1.0, BHL_NONNEG(1e6), &me->rated_payload);
+    bhl_jobj_pnum(o, "design_pressure_bar", 1e5, BHL_POSITIVE(2000), &me->design_pressure);
     bhl_jobj_pvec(o, "cog_in_bucket_mm", MM, BHL_RANGE(-1e5, 1e5), 2, 2, me->payload_cog, &n);
-    bhl_jobj_pvec(o, "inertia_per_kg_m2", 1.0, BHL_RANGE(-1e3, 1e3), 6, 6, me->payload_inertia,
-                  &n);
+    bhl_jobj_pvec(o, "inertia_per_kg_m2", 1.0, BHL_RANGE(-1e3, 1e3), 6, 6, me->payload_inertia, &n);
     check_inertia(o, "inertia_per_kg_m2", me->payload_inertia);
     bhl_jobj_end(o);
 }
