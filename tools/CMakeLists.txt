@@ -6,7 +6,10 @@ function(bhl_tool name)
 endfunction()
 
 bhl_tool(bench_circuit bench_circuit.c)
+bhl_tool(bench_render bench_render.c ${PROJECT_SOURCE_DIR}/tests/render/render_synth.c)
+target_include_directories(bench_render PRIVATE ${PROJECT_SOURCE_DIR}/tests/render)
 
 # mechanism: mesh generator and kinematics designer
 bhl_tool(meshgen meshgen.c)
+bhl_tool(bench_run bench_run.c)
 bhl_tool(kinematics kinematics.c)

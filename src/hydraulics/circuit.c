@@ -196,6 +196,33 @@ static void node_inflows(const flows *F, double *in)
     in[BHL_N_BUCKET_ROD] = F->h2[3] - F->dv[3];
 }
 
+/* the circuit's graph: every element joins two states (-1: the tank, a boundary); it fixes
+ * which entries of the Jacobian can be non-zero */
+static const int links[][2] = {
+    {BHL_N_PUMP, S_SPEED},          /* pump flow ~ speed, pump torque ~ pressure */
+    {BHL_N_PUMP, BHL_N_PUMP_HOSE},  {BHL_N_PUMP_HOSE, BHL_N_INLET},
+    {BHL_N_INLET, -1},              /* main relief */
+    {BHL_N_INLET, BHL_N_LIFT_P},    {BHL_N_INLET, BHL_N_CARRY},
+    {BHL_N_LIFT_P, BHL_N_LIFT_A},   {BHL_N_LIFT_P, BHL_N_LIFT_B},
+    {BHL_N_CARRY, BHL_N_BUCKET_P},  {BHL_N_CARRY, -1},
+    {BHL_N_BUCKET_P, BHL_N_BUCKET_A}, {BHL_N_BUCKET_P, BHL_N_BUCKET_B},
+    {BHL_N_LIFT_A, BHL_N_LIFT_A_HOSE}, {BHL_N_LIFT_A_HOSE, BHL_N_LIFT_HEAD},
+    {BHL_N_LIFT_B, BHL_N_LIFT_B_HOSE}, {BHL_N_LIFT_B_HOSE, BHL_N_LIFT_ROD},
+    {BHL_N_BUCKET_A, BHL_N_BUCKET_A_HOSE}, {BHL_N_BUCKET_A_HOSE, BHL_N_BUCKET_HEAD},
+    {BHL_N_BUCKET_B, BHL_N_BUCKET_B_HOSE}, {BHL_N_BUCKET_B_HOSE, BHL_N_BUCKET_ROD},
+};
+
+static void jacobian_pattern(unsigned char *pat)
+{
+    memset(pat, 0, N_STATE * N_STATE);
+    for (int i = 0; i < N_STATE; i++) pat[i * N_STATE + i] = 1;
+    for (size_t k = 0; k < sizeof links / sizeof links[0]; k++) {
+        int a = links[k][0], b = links[k][1];
+        if (a < 0 || b < 0) continue;
+        pat[a * N_STATE + b] = pat[b * N_STATE + a] = 1;
+    }
+}
+
 static const int chamber_node[4] = {BHL_N_LIFT_HEAD, BHL_N_LIFT_ROD, BHL_N_BUCKET_HEAD,
                                     BHL_N_BUCKET_ROD};
 
@@ -360,9 +387,15 @@ bhl_circuit *bhl_circuit_create(const bhl_model *m, const bhl_circuit_init *init
     double atol[N_STATE];
     for (int i = 0; i < BHL_N_COUNT; i++) atol[i] = c->opts.atol_pressure;
     atol[S_SPEED] = c->opts.atol_speed;
+    /* typical magnitudes: 1 bar, 100 rad/s (they set the Jacobian's perturbations) */
+    double scale[N_STATE];
+    for (int i = 0; i < BHL_N_COUNT; i++) scale[i] = 1e5;
+    scale[S_SPEED] = 100.0;
+    unsigned char pattern[N_STATE * N_STATE];
+    jacobian_pattern(pattern);
     char msg[256];
     c->it = bhl_integrator_create(N_STATE, N_QUAD, rhs, quad, c, 0.0, c->y, c->q, c->opts.rtol,
-                                  atol, c->opts.max_steps, msg, sizeof msg);
+                                  atol, pattern, scale, c->opts.max_steps, msg, sizeof msg);
     if (!c->it) {
         snprintf(err, errlen, "circuit: %s", msg);
         free(c);

@@ -2,6 +2,7 @@
 #include "hydraulics/integrator.h"
 
 #include <cvodes/cvodes.h>
+#include <math.h>
 #include <nvector/nvector_serial.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -20,8 +21,71 @@ struct bhl_integrator {
     bhl_rhs_fn f;
     bhl_quad_fn fq;
     void *user;
+    /* grouped difference-quotient Jacobian */
+    unsigned char *pattern; /* n x n */
+    int *group;             /* column -> group */
+    int n_groups;
+    double *scale, *ytmp, *ftmp;
+    long jac_rhs;
     char msg[256]; /* the solver's last error message */
 };
+
+/* columns sharing no row can be perturbed together: greedy colouring, in column order */
+static int colour_columns(int n, const unsigned char *pat, int *group)
+{
+    int ng = 0;
+    for (int j = 0; j < n; j++) {
+        for (int g = 0;; g++) {
+            int clash = 0;
+            for (int k = 0; k < j && !clash; k++) {
+                if (group[k] != g) continue;
+                for (int i = 0; i < n; i++)
+                    if (pat[i * n + j] && pat[i * n + k]) {
+                        clash = 1;
+                        break;
+                    }
+            }
+            if (!clash) {
+                group[j] = g;
+                if (g + 1 > ng) ng = g + 1;
+                break;
+            }
+        }
+    }
+    return ng;
+}
+
+/* J = df/dy by difference quotients, one right-hand side per column group */
+static int jac_tramp(realtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *data, N_Vector t1,
+                     N_Vector t2, N_Vector t3)
+{
+    bhl_integrator *it = data;
+    int n = it->n;
+    const double *py = N_VGetArrayPointer(y), *pf = N_VGetArrayPointer(fy);
+    const double srur = 1.4901161193847656e-08; /* sqrt(double epsilon) */
+    SUNMatZero(J);
+    for (int g = 0; g < it->n_groups; g++) {
+        memcpy(it->ytmp, py, sizeof(double) * (size_t)n);
+        for (int j = 0; j < n; j++) {
+            if (it->group[j] != g) continue;
+            double d = srur * fmax(fabs(py[j]), it->scale[j]);
+            /* the step as actually representable */
+            volatile double yp = py[j] + d;
+            it->ytmp[j] = yp;
+        }
+        int rc = it->f(t, it->ytmp, it->ftmp, it->user);
+        it->jac_rhs++;
+        if (rc != 0) return rc;
+        for (int j = 0; j < n; j++) {
+            if (it->group[j] != g) continue;
+            double d = it->ytmp[j] - py[j];
+            realtype *col = SUNDenseMatrix_Column(J, j);
+            for (int i = 0; i < n; i++)
+                if (it->pattern[i * n + j]) col[i] = (it->ftmp[i] - pf[i]) / d;
+        }
+    }
+    return 0;
+}
 
 static int rhs_tramp(realtype t, N_Vector y, N_Vector ydot, void *data)
 {
@@ -52,12 +116,18 @@ void bhl_integrator_destroy(bhl_integrator *it)
     if (it->q) N_VDestroy(it->q);
     if (it->atol) N_VDestroy(it->atol);
     if (it->ctx) SUNContext_Free(&it->ctx);
+    free(it->pattern);
+    free(it->group);
+    free(it->scale);
+    free(it->ytmp);
+    free(it->ftmp);
     free(it);
 }
 
 bhl_integrator *bhl_integrator_create(int n, int nq, bhl_rhs_fn f, bhl_quad_fn fq, void *user,
                                       double t0, const double *y0, const double *q0, double rtol,
-                                      const double *atol, long max_steps, char *err,
+                                      const double *atol, const unsigned char *pattern,
+                                      const double *scale, long max_steps, char *err,
                                       size_t errlen)
 {
     bhl_integrator *it = calloc(1, sizeof *it);
@@ -93,6 +163,21 @@ bhl_integrator *bhl_integrator_create(int n, int nq, bhl_rhs_fn f, bhl_quad_fn f
     if (!it->ls) goto fail;
     if (CVodeSetLinearSolver(it->mem, it->ls, it->jac) != CV_SUCCESS) goto fail;
     if (CVodeSetMaxNumSteps(it->mem, max_steps) != CV_SUCCESS) goto fail;
+    /* our own Jacobian: grouped difference quotients in preallocated memory */
+    what = "Jacobian workspace";
+    it->pattern = malloc((size_t)n * (size_t)n);
+    it->group = malloc(sizeof(int) * (size_t)n);
+    it->scale = malloc(sizeof(double) * (size_t)n);
+    it->ytmp = malloc(sizeof(double) * (size_t)n);
+    it->ftmp = malloc(sizeof(double) * (size_t)n);
+    if (!it->pattern || !it->group || !it->scale || !it->ytmp || !it->ftmp) goto fail;
+    for (int i = 0; i < n * n; i++) it->pattern[i] = pattern ? pattern[i] != 0 : 1;
+    for (int j = 0; j < n; j++) {
+        it->pattern[j * n + j] = 1;
+        it->scale[j] = scale ? scale[j] : 1.0;
+    }
+    it->n_groups = colour_columns(n, it->pattern, it->group);
+    if (CVodeSetJacFn(it->mem, jac_tramp) != CV_SUCCESS) goto fail;
     if (nq > 0) {
         what = "quadratures";
         it->q = N_VNew_Serial(nq, it->ctx);
@@ -144,6 +229,12 @@ int bhl_integrator_reinit(bhl_integrator *it, double t0, const double *y0, const
     return 0;
 }
 
+void bhl_integrator_jac_stats(const bhl_integrator *it, long *rhs, int *groups)
+{
+    if (rhs) *rhs = it->jac_rhs;
+    if (groups) *groups = it->n_groups;
+}
+
 void bhl_integrator_stats(const bhl_integrator *it, long *steps, long *rhs, long *jacs)
 {
     long s = 0, r = 0, j = 0, rls = 0;
@@ -152,7 +243,7 @@ void bhl_integrator_stats(const bhl_integrator *it, long *steps, long *rhs, long
     CVodeGetNumJacEvals(it->mem, &j);
     CVodeGetNumLinRhsEvals(it->mem, &rls);
     if (steps) *steps = s;
-    if (rhs) *rhs = r + rls;
+    if (rhs) *rhs = r + rls + it->jac_rhs;
     if (jacs) *jacs = j;
 }
 

@@ -12,10 +12,17 @@ typedef int (*bhl_quad_fn)(double t, const double *y, double *qdot, void *user);
 
 typedef struct bhl_integrator bhl_integrator;
 
+/* pattern: n x n bytes, pattern[i * n + j] != 0 when f_i may depend on y_j (NULL: dense).
+ * The Jacobian is then formed by difference quotients over groups of columns that share no
+ * row (a greedy colouring), in preallocated memory; scale[j] is a typical magnitude of y_j
+ * (sets the perturbation). */
 bhl_integrator *bhl_integrator_create(int n, int nq, bhl_rhs_fn f, bhl_quad_fn fq, void *user,
                                       double t0, const double *y0, const double *q0, double rtol,
-                                      const double *atol, long max_steps, char *err,
+                                      const double *atol, const unsigned char *pattern,
+                                      const double *scale, long max_steps, char *err,
                                       size_t errlen);
+/* right-hand-side evaluations spent on Jacobians, and the number of column groups */
+void bhl_integrator_jac_stats(const bhl_integrator *it, long *rhs, int *groups);
 void bhl_integrator_destroy(bhl_integrator *it);
 
 /* integrate to exactly t1 (the integrator keeps its history across calls); y and q receive the

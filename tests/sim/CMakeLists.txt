@@ -1,2 +1,5 @@
 # tests/sim: the co-simulation against the thesis, determinism, outputs
 bhl_test(test_validation SOURCES test_validation.c LABELS "physics;scenario")
+bhl_test(test_convergence SOURCES test_convergence.c LABELS "physics;scenario")
+bhl_test(test_determinism SOURCES test_determinism.c LABELS "scenario")
+bhl_test(test_noalloc SOURCES test_noalloc.c LABELS "unit;scenario")

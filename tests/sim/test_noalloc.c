@@ -1,0 +1,70 @@
+/* test_noalloc.c: stepping the machine allocates nothing (every work array is sized when it
+ * is created): malloc/calloc/realloc are counted across 2000 exchange steps of the
+ * verification inputs, through the lift start and the end-stop impact */
+#include "bhl/sim.h"
+#include "check.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+
+#define SRC BHL_SOURCE_DIR
+
+#if defined(__SANITIZE_ADDRESS__)
+int main(void)
+{
+    puts("skipped: the sanitizers provide their own allocator");
+    return 0;
+}
+#else
+/* glibc's own entry points, under the names we interpose */
+extern void *__libc_malloc(size_t);
+extern void *__libc_calloc(size_t, size_t);
+extern void *__libc_realloc(void *, size_t);
+static volatile long n_alloc = 0;
+void *malloc(size_t n)
+{
+    n_alloc++;
+    return __libc_malloc(n);
+}
+void *calloc(size_t a, size_t b)
+{
+    n_alloc++;
+    return __libc_calloc(a, b);
+}
+void *realloc(void *p, size_t n)
+{
+    n_alloc++;
+    return __libc_realloc(p, n);
+}
+
+int main(void)
+{
+    char err[1024];
+    bhl_model *m = bhl_model_load(SRC "/assets/machines/hmk102b.json", err, sizeof err);
+    CHECK(m != NULL);
+    if (!m) return CHECK_DONE();
+    bhl_sim_init init = bhl_sim_default_init(m);
+    bhl_sim *s = bhl_sim_create(m, &init, err, sizeof err);
+    CHECK(s != NULL);
+    if (!s) return CHECK_DONE();
+    /* warm up: full throttle, spool opening (the first steps may size nothing, but a solver
+     * could allocate on its first Jacobian) */
+    bhl_controls u = {1.0, 0.0, 0.0};
+    for (int k = 0; k < 50; k++) CHECK(bhl_sim_step(s, &u) == BHL_OK);
+    long before = n_alloc;
+    for (int k = 0; k < 4000; k++) {
+        u.spool_lift = k < 1000 ? 8.73e-3 * k / 1000.0 : 8.73e-3;
+        u.spool_bucket = k > 3000 ? -4e-3 : 0.0;
+        if (bhl_sim_step(s, &u) != BHL_OK) {
+            fprintf(stderr, "%s\n", bhl_sim_error(s));
+            break;
+        }
+    }
+    long during = n_alloc - before;
+    printf("allocations during 4000 steps: %ld\n", during);
+    CHECK(during == 0);
+    bhl_sim_destroy(s);
+    bhl_model_free(m);
+    return CHECK_DONE();
+}
+#endif
