@@ -40,10 +40,11 @@
  * 1e-4, 1e-12 -> 1e-6 of the largest load; the redundant out-of-plane rows of the planar
  * linkage still keep a regularisation of CFM / h = 1e-9 of a unit row */
 #define MECH_WORLD_CFM 1e-12
-/* global error reduction of the joint rows: ODE's default; loop closure stays ~1e-8 m */
-#ifndef MECH_WORLD_ERP
-#define MECH_WORLD_ERP 0.2
-#endif
+/* global error reduction of the joint rows.  The joints drift O((omega h)^2) per step and the
+ * remaining pin gap is that over ERP: measured on the real linkage over 10 s with stop impacts
+ * (tests/physics/test_mech_hmk.c) 1.2e-5 m at ODE's default 0.2, 5.0e-6 m at 0.5, 3.2e-6 m at
+ * 0.8, pin loads unchanged; 0.5 keeps a margin from the over-correcting end */
+#define MECH_WORLD_ERP 0.5
 /* CFM of the friction row in stiction mode: as stiff as the joints */
 #define MECH_STICTION_CFM MECH_WORLD_CFM
 /* extension the poses must reproduce at creation, m */
@@ -425,10 +426,19 @@ static int initial_poses(const bhl_model *m, double lift_ext, double bucket_ext,
         }
         return 0;
     }
-    snprintf(err, errlen,
-             "mechanism: extensions other than the initial ones need the position solver "
-             "(bhl_kin_solve), not available yet");
-    return -1;
+    if (me->lift.slider_joint < 0 || me->bucket.slider_joint < 0) {
+        snprintf(err, errlen,
+                 "mechanism: a linkage without both cylinders starts at its "
+                 "initial position only");
+        return -1;
+    }
+    char kerr[BHL_ERRLEN];
+    if (bhl_kin_solve(m, lift_ext, bucket_ext, NULL, p, kerr, sizeof kerr)) {
+        snprintf(err, errlen, "mechanism: no position at extensions %.4f, %.4f m: %s", lift_ext,
+                 bucket_ext, kerr);
+        return -1;
+    }
+    return 0;
 }
 
 /* world position of joint j's pin, carried by body b from the model's initial pose to pose p */

@@ -5,3 +5,4 @@ bhl_test(test_mech_statics SOURCES test_mech_statics.c mech_synth.c LABELS physi
 bhl_test(test_mech_dynamics SOURCES test_mech_dynamics.c mech_synth.c LABELS physics)
 bhl_test(test_mech_cylinder SOURCES test_mech_cylinder.c mech_synth.c LABELS physics)
 bhl_test(test_mech_state SOURCES test_mech_state.c mech_synth.c LABELS physics)
+bhl_test(test_mech_hmk SOURCES test_mech_hmk.c LABELS physics)
