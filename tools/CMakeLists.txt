@@ -13,3 +13,4 @@ target_include_directories(bench_render PRIVATE ${PROJECT_SOURCE_DIR}/tests/rend
 bhl_tool(meshgen meshgen.c)
 bhl_tool(bench_run bench_run.c)
 bhl_tool(kinematics kinematics.c)
+bhl_tool(bench_mech bench_mech.c)
