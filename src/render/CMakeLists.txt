@@ -1,1 +1,2 @@
 # src/render: sources of the bhl library
+target_sources(bhl PRIVATE mesh_import.c)

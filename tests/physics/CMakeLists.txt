@@ -6,3 +6,7 @@ bhl_test(test_mech_dynamics SOURCES test_mech_dynamics.c mech_synth.c LABELS phy
 bhl_test(test_mech_cylinder SOURCES test_mech_cylinder.c mech_synth.c LABELS physics)
 bhl_test(test_mech_state SOURCES test_mech_state.c mech_synth.c LABELS physics)
 bhl_test(test_mech_hmk SOURCES test_mech_hmk.c LABELS physics)
+# linkage geometry, kinematics and statics, meshes, bad machine descriptions (kin.c, meshes)
+bhl_test(test_kin SOURCES test_kin.c LABELS physics)
+bhl_test(test_mech_meshes SOURCES test_mech_meshes.c LABELS physics)
+bhl_test(test_mech_bad SOURCES test_mech_bad.c LABELS physics bad-input)

@@ -1,0 +1,200 @@
+/* mesh_import.c: STL meshes (binary or ASCII) through assimp, the only file of bhlsim that
+ * includes it.  The file is untrusted input: its size is capped before it is read, its bytes
+ * are hashed (and checked against the machine description's hash), and what assimp returns is
+ * checked (triangles present, within the limit, finite coordinates).  Normals are recomputed
+ * from the faces. */
+#include "bhl/mesh.h"
+
+#include "common/util.h"
+
+#include <assimp/cimport.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define MESH_DEFAULT_MAX_BYTES     ((size_t)64 << 20)
+#define MESH_DEFAULT_MAX_TRIANGLES 2000000
+
+bhl_mesh_limits bhl_mesh_default_limits(void)
+{
+    return (bhl_mesh_limits){MESH_DEFAULT_MAX_BYTES, MESH_DEFAULT_MAX_TRIANGLES};
+}
+
+void bhl_mesh_free(bhl_mesh *m)
+{
+    if (!m) return;
+    free(m->pos);
+    free(m->nrm);
+    free(m);
+}
+
+/* the whole file, at most max_bytes; NULL with the reason in err */
+static unsigned char *read_capped(const char *path, size_t max_bytes, size_t *len, char *err,
+                                  size_t errlen)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        snprintf(err, errlen, "%s: cannot open", path);
+        return NULL;
+    }
+    size_t cap = 1 << 16, n = 0;
+    unsigned char *buf = malloc(cap);
+    while (buf) {
+        if (n == cap) {
+            if (cap > max_bytes) break;
+            unsigned char *nb = realloc(buf, cap * 2);
+            if (!nb) {
+                free(buf);
+                buf = NULL;
+                break;
+            }
+            buf = nb;
+            cap *= 2;
+        }
+        size_t k = fread(buf + n, 1, cap - n, f);
+        n += k;
+        if (k == 0) break;
+    }
+    int io_error = ferror(f);
+    fclose(f);
+    if (!buf) {
+        snprintf(err, errlen, "%s: out of memory", path);
+        return NULL;
+    }
+    if (n > max_bytes) {
+        snprintf(err, errlen, "%s: larger than the limit of %zu bytes", path, max_bytes);
+        free(buf);
+        return NULL;
+    }
+    if (io_error) {
+        snprintf(err, errlen, "%s: read error", path);
+        free(buf);
+        return NULL;
+    }
+    if (n == 0) {
+        snprintf(err, errlen, "%s: empty file", path);
+        free(buf);
+        return NULL;
+    }
+    *len = n;
+    return buf;
+}
+
+bhl_mesh *bhl_mesh_load(const char *path, const bhl_mesh_limits *lim, const char *expected_sha256,
+                        char *err, size_t errlen)
+{
+    char dummy[8];
+    if (!err || !errlen) err = dummy, errlen = sizeof dummy;
+    err[0] = '\0';
+    bhl_mesh_limits L = lim ? *lim : bhl_mesh_default_limits();
+    size_t len = 0;
+    unsigned char *buf = read_capped(path, L.max_bytes, &len, err, errlen);
+    if (!buf) return NULL;
+
+    /* the bytes must be the ones the machine description names */
+    char sha[65];
+    bhl_sha256_hex(buf, len, sha);
+    if (expected_sha256 && strcmp(sha, expected_sha256) != 0) {
+        snprintf(err, errlen, "%s: sha256 mismatch (expected %.64s, file has %s)", path,
+                 expected_sha256, sha);
+        free(buf);
+        return NULL;
+    }
+
+    const struct aiScene *sc =
+        aiImportFileFromMemory((const char *)buf, (unsigned)len, aiProcess_Triangulate, "stl");
+    free(buf);
+    if (!sc) {
+        snprintf(err, errlen, "%s: not a readable STL file (%s)", path, aiGetErrorString());
+        return NULL;
+    }
+    /* count the triangles assimp found */
+    long n_tris = 0;
+    for (unsigned i = 0; i < sc->mNumMeshes; i++) {
+        const struct aiMesh *am = sc->mMeshes[i];
+        for (unsigned f = 0; f < am->mNumFaces; f++)
+            if (am->mFaces[f].mNumIndices == 3) n_tris++;
+    }
+    if (n_tris == 0) {
+        snprintf(err, errlen, "%s: no triangles", path);
+        aiReleaseImport(sc);
+        return NULL;
+    }
+    if (n_tris > L.max_triangles) {
+        snprintf(err, errlen, "%s: %ld triangles, more than the limit of %d", path, n_tris,
+                 L.max_triangles);
+        aiReleaseImport(sc);
+        return NULL;
+    }
+    bhl_mesh *m = calloc(1, sizeof *m);
+    if (m) {
+        m->pos = malloc(sizeof(float) * 9 * (size_t)n_tris);
+        m->nrm = malloc(sizeof(float) * 9 * (size_t)n_tris);
+    }
+    if (!m || !m->pos || !m->nrm) {
+        snprintf(err, errlen, "%s: out of memory", path);
+        bhl_mesh_free(m);
+        aiReleaseImport(sc);
+        return NULL;
+    }
+    m->n_tris = (int)n_tris;
+    snprintf(m->sha256, sizeof m->sha256, "%s", sha);
+    for (int k = 0; k < 3; k++) {
+        m->bbox_min[k] = INFINITY;
+        m->bbox_max[k] = -INFINITY;
+    }
+    /* copy the triangles, check every coordinate, recompute face normals */
+    long t = 0;
+    for (unsigned i = 0; i < sc->mNumMeshes; i++) {
+        const struct aiMesh *am = sc->mMeshes[i];
+        for (unsigned f = 0; f < am->mNumFaces; f++) {
+            const struct aiFace *fc = &am->mFaces[f];
+            if (fc->mNumIndices != 3) continue;
+            double v[3][3];
+            for (int c = 0; c < 3; c++) {
+                unsigned idx = fc->mIndices[c];
+                if (idx >= am->mNumVertices) {
+                    snprintf(err, errlen, "%s: face %u has a vertex index out of range", path, f);
+                    bhl_mesh_free(m);
+                    aiReleaseImport(sc);
+                    return NULL;
+                }
+                const struct aiVector3D *p = &am->mVertices[idx];
+                v[c][0] = p->x;
+                v[c][1] = p->y;
+                v[c][2] = p->z;
+                for (int k = 0; k < 3; k++) {
+                    if (!isfinite(v[c][k])) {
+                        snprintf(err, errlen, "%s: triangle %ld has a non-finite coordinate", path,
+                                 t);
+                        bhl_mesh_free(m);
+                        aiReleaseImport(sc);
+                        return NULL;
+                    }
+                    m->pos[9 * t + 3 * c + k] = (float)v[c][k];
+                    m->bbox_min[k] = fmin(m->bbox_min[k], v[c][k]);
+                    m->bbox_max[k] = fmax(m->bbox_max[k], v[c][k]);
+                }
+            }
+            double e1[3], e2[3], n[3];
+            for (int k = 0; k < 3; k++) {
+                e1[k] = v[1][k] - v[0][k];
+                e2[k] = v[2][k] - v[0][k];
+            }
+            n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+            n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+            n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+            double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+            for (int c = 0; c < 3; c++)
+                for (int k = 0; k < 3; k++)
+                    m->nrm[9 * t + 3 * c + k] = (float)(l > 0 ? n[k] / l : 0);
+            t++;
+        }
+    }
+    aiReleaseImport(sc);
+    return m;
+}
