@@ -47,6 +47,8 @@
 #define MECH_WORLD_ERP 0.5
 /* CFM of the friction row in stiction mode: as stiff as the joints */
 #define MECH_STICTION_CFM MECH_WORLD_CFM
+/* a model's slide axis may differ from the pin-to-pin direction by this, rad */
+#define MECH_AXIS_TOL 1e-9
 /* extension the poses must reproduce at creation, m */
 #define MECH_EXT_TOL 1e-6
 /* extensions equal to the model's initial ones within this use the model poses, m */
@@ -272,6 +274,17 @@ static int validate_actuator(const bhl_model *m, const bhl_actuator *a, const ch
     }
     if (!(isfinite(a->closed_length) && a->closed_length > 0)) {
         snprintf(err, errlen, "mechanism: %s cylinder: closed_length must be > 0", name);
+        return -1;
+    }
+    /* a slide axis given by the model must be the pins' (ODE's slider takes the pins') */
+    const double *ax = me->joints[a->slider_joint].axis;
+    const double *pb = me->joints[a->base_joint].pos, *pr = me->joints[a->rod_joint].pos;
+    double dx = pr[0] - pb[0], dy = pr[1] - pb[1], len = hypot(dx, dy);
+    if ((ax[0] != 0 || ax[1] != 0) &&
+        !(len > 0 && fabs(ax[0] * dy - ax[1] * dx) <= MECH_AXIS_TOL * len &&
+          ax[0] * dx + ax[1] * dy > 0)) {
+        snprintf(err, errlen, "mechanism: %s cylinder: slider axis is not base pin -> rod pin",
+                 name);
         return -1;
     }
     return 0;

@@ -242,6 +242,8 @@ static void test_bad_input(void)
     expect_fail(b, X1, X2, 0, H, NULL, "lift cylinder: slider_joint");
     *b = *m, b->mech.bucket.rod_joint = ML_J_LEYE;
     expect_fail(b, X1, X2, 0, H, NULL, "bucket cylinder: rod_joint");
+    *b = *m, b->mech.joints[ML_J_LSLIDE].axis[0] = 1, b->mech.joints[ML_J_LSLIDE].axis[1] = 0;
+    expect_fail(b, X1, X2, 0, H, NULL, "slider axis");
     *b = *m, b->mech.lift.closed_length = 0;
     expect_fail(b, X1, X2, 0, H, NULL, "closed_length");
     *b = *m, b->mech.lift.closed_length += 0.01;
