@@ -186,6 +186,18 @@ static int mech_finite(const bhl_mech_output *o, int n_bodies)
     return 1;
 }
 
+/* the piston's position as the oil sees it: the end stops' compliance stands for the cylinder
+ * mounts, pins and structure in series with the cylinder, so travel past either end of the
+ * stroke does not change the chamber volumes; the rate is the chord over the step to the
+ * clamped end position (consistent volume changes) */
+static void oil_side(double x, double v, double stroke, double h, double *xo, double *vo)
+{
+    double x0 = fmin(fmax(x, 0.0), stroke);
+    double x1 = fmin(fmax(x + v * h, 0.0), stroke);
+    *xo = x0;
+    *vo = (x1 - x0) / h;
+}
+
 int bhl_sim_step(bhl_sim *s, const bhl_controls *u)
 {
     const bhl_mech_output *mo = bhl_mech_out(s->mech);
@@ -196,10 +208,8 @@ int bhl_sim_step(bhl_sim *s, const bhl_controls *u)
     u0.throttle = s->u_prev.throttle;
     u0.spool_lift = s->u_prev.spool_lift;
     u0.spool_bucket = s->u_prev.spool_bucket;
-    u0.x_lift = mo->x_lift;
-    u0.v_lift = mo->v_lift;
-    u0.x_bucket = mo->x_bucket;
-    u0.v_bucket = mo->v_bucket;
+    oil_side(mo->x_lift, mo->v_lift, s->m->hyd.lift.stroke, h, &u0.x_lift, &u0.v_lift);
+    oil_side(mo->x_bucket, mo->v_bucket, s->m->hyd.bucket.stroke, h, &u0.x_bucket, &u0.v_bucket);
     u1 = u0;
     u1.throttle = u->throttle;
     u1.spool_lift = u->spool_lift;
