@@ -14,14 +14,14 @@
 #include <stdio.h>
 #include <string.h>
 
-#define MAXQ (3 * BHL_MAX_BODIES)
-#define MAXC (2 * BHL_MAX_JOINTS + 2)
-#define NEWTON_TOL 1e-12   /* constraint residual at convergence, m (rad for angles) */
-#define NEWTON_MAX_ITER 60 /* iterations per continuation step */
-#define CONT_STEP 0.02     /* largest change of a cylinder extension per continuation step, m */
-#define RANK_TOL 1e-9      /* singular values below this fraction of the largest are zero */
-#define PIVOT_TOL 1e-13    /* relative pivot below which a linear system is singular */
-#define JACOBI_SWEEPS 60   /* sweeps of the one-sided Jacobi SVD */
+#define MAXQ            (3 * BHL_MAX_BODIES)
+#define MAXC            (2 * BHL_MAX_JOINTS + 2)
+#define NEWTON_TOL      1e-12 /* constraint residual at convergence, m (rad for angles) */
+#define NEWTON_MAX_ITER 60    /* iterations per continuation step */
+#define CONT_STEP       0.02  /* largest change of a cylinder extension per continuation step, m */
+#define RANK_TOL        1e-9  /* singular values below this fraction of the largest are zero */
+#define PIVOT_TOL       1e-13 /* relative pivot below which a linear system is singular */
+#define JACOBI_SWEEPS   60    /* sweeps of the one-sided Jacobi SVD */
 
 /* a body's pin in its own frame, or a fixed world point for the chassis */
 typedef struct pin_ref {
@@ -274,8 +274,7 @@ int bhl_kin_solve(const bhl_model *m, double lift_ext, double bucket_ext, const 
     kin_sys k;
     build_sys(m, &k);
     if (k.nc != k.nq) {
-        fail(err, errlen, "kinematics: %g constraints for %g coordinates (need 2 DOF)", k.nc,
-             k.nq);
+        fail(err, errlen, "kinematics: %g constraints for %g coordinates (need 2 DOF)", k.nc, k.nq);
         return -1;
     }
     bhl_pose q[BHL_MAX_BODIES];
@@ -383,8 +382,7 @@ int bhl_kin_dof(const bhl_model *m)
     return k.nq - rank;
 }
 
-void bhl_kin_bucket_cog(const bhl_model *m, const bhl_pose *poses, double payload_kg,
-                        double cog[2])
+void bhl_kin_bucket_cog(const bhl_model *m, const bhl_pose *poses, double payload_kg, double cog[2])
 {
     const bhl_mechanism *me = &m->mech;
     const bhl_pose *b = &poses[me->bucket_body];
