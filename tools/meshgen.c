@@ -312,11 +312,11 @@ static void gen_rod(gen *g, const bhl_actuator *act, const bhl_cylinder *hc, bhl
                     double base_eye, double base_cap, mesh *ms)
 {
     double er = shape_num(s, "eye_radius_mm"), ew = shape_num(s, "eye_width_mm");
-    double pl = shape_num(s, "piston_length_mm");
+    double pl = shape_num(s, "piston_length_mm"), pc = shape_num(s, "piston_clearance_mm");
     if (bhl_jreader_failed(g->r)) return;
     double L0 = act->closed_length + act->initial_extension;
     double pf = base_eye + base_cap + act->initial_extension;
-    tube_x(ms, pf, pf + pl, hc->bore / 2 - 0.5 * MM, 0);
+    tube_x(ms, pf, pf + pl, hc->bore / 2 - pc, 0);
     tube_x(ms, pf + pl, L0 - er, hc->rod / 2, 0);
     disc_z(ms, L0, 0, er, -ew / 2, ew / 2);
 }
@@ -331,6 +331,8 @@ static void gen_bucket(gen *g, bhl_jobj *s, const double o[2], double a, mesh *m
     double tsd = shape_num(s, "side_thickness_mm"), fd = shape_num(s, "floor_depth_mm");
     double bh = shape_num(s, "back_height_mm"), hr = shape_num(s, "heel_radius_mm");
     double lip = shape_num(s, "lip_mm"), pin_up = shape_num(s, "pin_above_floor_mm");
+    double lip_angle = 0;
+    bhl_jobj_pnum(s, "lip_angle_deg", M_PI / 180, BHL_RANGE(0, 90), &lip_angle);
     double back = shape_num(s, "back_ahead_of_pin_mm");
     double cet = shape_num(s, "cutting_edge_thickness_mm");
     double ced = shape_num(s, "cutting_edge_depth_mm"), bz = shape_num(s, "bracket_z_mm");
@@ -351,7 +353,7 @@ static void gen_bucket(gen *g, bhl_jobj *s, const double o[2], double a, mesh *m
         outer[n++] = (pt){xb + hr + hr * cos(t), yf + hr + hr * sin(t)};
     }
     outer[n++] = (pt){xb, yt};
-    outer[n++] = (pt){xb - lip * cos(M_PI / 6), yt + lip * sin(M_PI / 6)};
+    outer[n++] = (pt){xb - lip * cos(lip_angle), yt + lip * sin(lip_angle)};
     /* inner surface: the outer profile offset towards the cavity by the shell thickness */
     for (int i = 0; i < n; i++) {
         pt p0 = outer[i > 0 ? i - 1 : i], p1 = outer[i < n - 1 ? i + 1 : i];
