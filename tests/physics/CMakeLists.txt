@@ -10,3 +10,8 @@ bhl_test(test_mech_hmk SOURCES test_mech_hmk.c LABELS physics)
 bhl_test(test_kin SOURCES test_kin.c LABELS physics)
 bhl_test(test_mech_meshes SOURCES test_mech_meshes.c LABELS physics)
 bhl_test(test_mech_bad SOURCES test_mech_bad.c LABELS physics bad-input)
+add_test(NAME meshgen_reproducible
+         COMMAND ${CMAKE_COMMAND} -DMESHGEN=$<TARGET_FILE:meshgen> -DSRC=${PROJECT_SOURCE_DIR}
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/meshgen_work -P
+                 ${CMAKE_CURRENT_SOURCE_DIR}/meshgen_reproducible.cmake)
+set_tests_properties(meshgen_reproducible PROPERTIES LABELS physics)
