@@ -215,9 +215,28 @@ typedef struct bhl_mechanism {
 
 /* ---------------------------------------------------------------- rendering */
 
+#define BHL_MAX_MATERIALS 16
+#define BHL_MAX_PARTS (BHL_MAX_BODIES + BHL_MAX_STATIC)
+
+/* a surface's look (Blinn-Phong); colours as written in the file, sRGB 0..1 */
+typedef struct bhl_material {
+    char name[BHL_NAME_LEN];
+    double color[3];  /* base (diffuse) colour, sRGB 0..1 */
+    double specular;  /* specular reflectance at normal incidence, 0..1 */
+    double shininess; /* Blinn-Phong exponent, - */
+} bhl_material;
+
 /* how the machine looks: materials of bodies and context meshes (the "render" block) */
 typedef struct bhl_render_def {
     int present; /* the machine description has a "render" block */
+    int n_materials;
+    bhl_material materials[BHL_MAX_MATERIALS];
+    int default_material; /* index: parts not listed in part_name */
+    int n_parts;          /* bodies or context meshes given a material by name */
+    char part_name[BHL_MAX_PARTS][BHL_NAME_LEN];
+    int part_material[BHL_MAX_PARTS]; /* index into materials */
+    double ground_y;                  /* ground plane height in the thesis frame, m */
+    double view_min[3], view_max[3];  /* working envelope the default camera frames, m */
 } bhl_render_def;
 
 /* ---------------------------------------------------------------- operator */
