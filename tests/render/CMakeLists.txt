@@ -1,1 +1,9 @@
-# tests/render
+# tests/render: the scene without GL, the OSMesa back end, PNG, HUD, video, bad render blocks.
+# Files go to this build directory (RENDER_OUT); render_synth.c is a machine built in memory.
+function(render_test name)
+  bhl_test(${name} SOURCES ${name}.c render_synth.c ${ARGN} LABELS render)
+  target_compile_definitions(${name} PRIVATE RENDER_OUT="${CMAKE_CURRENT_BINARY_DIR}")
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+endfunction()
+
+render_test(test_scene)

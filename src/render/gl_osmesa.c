@@ -1,0 +1,1049 @@
+/* gl_osmesa.c: the GL back end on OSMesa (llvmpipe): the only file that includes OSMesa/GL.
+ *
+ * A core-profile 3.3 context; one vertex buffer per mesh uploaded once; per-instance model and
+ * normal matrices and material uniforms; Blinn-Phong lighting with a key light, a fill light
+ * and a sky/ground hemisphere ambient, toned and written out as sRGB; hard shadows of the
+ * machine on the ground; a ground quad whose grid is drawn in its fragment shader
+ * (anti-aliased lines from screen-space derivatives); a sky gradient.
+ *
+ * What makes it fast on llvmpipe (every figure in docs/rendering.md):
+ *  - the camera does not move during a render, so the background (sky, ground, grid) is drawn
+ *    once into a cached framebuffer (colour, depth, stencil) and its resolved copy; a frame
+ *    restores the background only inside the rectangle the machine and its shadow cover this
+ *    frame (bhl_scene_screen_rect), draws the meshes and shadows there, and resolves or
+ *    downsamples only that rectangle -- llvmpipe's full-frame 4x MSAA resolve alone costs more
+ *    than the rest of the frame;
+ *  - frames are read with glReadPixels from a single-sample framebuffer, top row first
+ *    (GL_MESA_pack_invert), straight into the caller's buffer: OSMesa's own colour buffer
+ *    (a 16 x 16 dummy) is never drawn, so glFinish never copies it;
+ *  - the mesh lighting runs per vertex (see MESH_VS).
+ * The output is the same, bit for bit, as drawing and resolving the whole frame (tested).
+ */
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/osmesa.h>
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include "render/gl.h"
+
+#include "bhl/bhl.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* the GL version we ask for */
+#define GL_MAJOR 3
+#define GL_MINOR 3
+/* OSMesa's own colour buffer: bound, never drawn */
+#define DUMMY_SIDE 16
+/* GL_MESA_pack_invert (not in every glext.h) */
+#ifndef GL_PACK_INVERT_MESA
+#define GL_PACK_INVERT_MESA 0x8758
+#endif
+
+/* what the cached background depends on */
+typedef struct bg_key {
+    double viewproj[16];
+    double eye[3];
+    bhl_ground ground;
+    bhl_light key;
+    float ambient_sky[3], sky_top[3], sky_horizon[3];
+} bg_key;
+
+struct bhl_gl {
+    OSMesaContext ctx;
+    int width, height; /* output, pixels */
+    int aa, samples;
+    int rw, rh; /* render buffers (supersampled: samples x the output per axis) */
+    int pack_invert;
+    int full_frame; /* 1: restore, draw and resolve the whole frame (tests) */
+    int cull;       /* 1: back faces are not drawn (closed, outward-wound meshes) */
+    uint8_t dummy[DUMMY_SIDE * DUMMY_SIDE * 4];
+    char name[128];
+    /* programs and their uniforms */
+    GLuint prog_mesh, prog_shadow, prog_ground, prog_sky, prog_down;
+    struct {
+        GLint model, normal, viewproj, eye, key_dir, key_col, fill_dir, fill_col, amb_sky,
+            amb_ground, diffuse, spec, shin;
+    } um;
+    struct {
+        GLint model, viewproj, light, ground, keep;
+    } ush;
+    struct {
+        GLint viewproj, eye, color, minor, major, spacing, major_every, line_px, center, fade, fog,
+            horizon;
+    } ug;
+    struct {
+        GLint inv_viewproj, eye, top, horizon;
+    } us;
+    struct {
+        GLint src, factor;
+    } ud;
+    /* geometry */
+    GLuint vao_empty;
+    GLuint vao_ground, vbo_ground;
+    GLuint vao[BHL_SCENE_MESH_SLOTS], vbo[BHL_SCENE_MESH_SLOTS];
+    GLsizei n_vertices[BHL_SCENE_MESH_SLOTS];
+    /* framebuffers: draw and background at the render size (multisampled for MSAA), out and
+     * background-out single-sample at the output size */
+    GLuint fb_draw, fb_bg, fb_out, fb_bg_out;
+    GLuint rb_draw_color, tex_draw_color, rb_draw_ds, rb_bg_color, rb_bg_ds, rb_out, rb_bg_out;
+    int bg_valid;
+    bg_key bg;
+    int prev_rect[4]; /* what the last frame changed in fb_out */
+};
+
+/* ---------------------------------------------------------------- shaders */
+
+/* shared: a filmic curve (Narkowicz's fit of ACES) and the sRGB encoding, the power law
+ * replaced by Taylor's three-square-root fit (within 0.4/255 of the exact curve; pow() per
+ * channel was the dearest instruction of every pixel on llvmpipe) */
+#define TONE_GLSL                                                                                  \
+    "vec3 tone(vec3 x) {\n"                                                                        \
+    "    x = max(x, vec3(0.0)) * 0.8;\n"                                                           \
+    "    return clamp((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0);\n"      \
+    "}\n"                                                                                          \
+    "vec3 srgb(vec3 c) {\n"                                                                        \
+    "    vec3 s1 = sqrt(c), s2 = sqrt(s1), s3 = sqrt(s2);\n"                                       \
+    "    vec3 hi = 0.585122381 * s1 + 0.783140355 * s2 - 0.368262736 * s3;\n"                      \
+    "    return mix(c * 12.92, hi, step(vec3(0.0031308), c));\n"                                   \
+    "}\n"
+
+/* meshes: Blinn-Phong with key, fill and hemisphere ambient, evaluated per vertex.  Mesh
+ * normals are face normals and the lights directional, so diffuse and ambient are constant
+ * over a triangle and exact per vertex; only the specular term depends on the view vector,
+ * which turns by a few degrees across a triangle seen from metres away.  Per-pixel evaluation
+ * cost llvmpipe 3.7x more time for the machine's pixels (docs/rendering.md).  Two-sided: a
+ * face seen from behind is lit as if its normal pointed at the camera (this also covers the
+ * reflected member of a mirrored pair, whose winding is reversed). */
+static const char *MESH_VS =
+    "#version 330 core\n"
+    "layout(location = 0) in vec3 a_pos;\n"
+    "layout(location = 1) in vec3 a_nrm;\n"
+    "uniform mat4 u_model;\n"
+    "uniform mat3 u_normal;\n"
+    "uniform mat4 u_viewproj;\n"
+    "uniform vec3 u_eye;\n"
+    "uniform vec3 u_key_dir, u_key_col, u_fill_dir, u_fill_col;\n"
+    "uniform vec3 u_amb_sky, u_amb_ground;\n"
+    "uniform vec3 u_diffuse;\n"
+    "uniform float u_spec, u_shin;\n"
+    "out vec3 v_color;\n" TONE_GLSL "vec3 light(vec3 n, vec3 v, vec3 l, vec3 col) {\n"
+    "    float nl = max(dot(n, l), 0.0);\n"
+    "    vec3 h = normalize(l + v);\n"
+    "    float s = pow(max(dot(n, h), 0.0), u_shin) * (u_shin + 8.0) / 8.0 * u_spec;\n"
+    "    return col * nl * (u_diffuse * (1.0 - u_spec) + vec3(s));\n"
+    "}\n"
+    "void main() {\n"
+    "    vec4 w = u_model * vec4(a_pos, 1.0);\n"
+    "    vec3 n = normalize(u_normal * a_nrm);\n"
+    "    vec3 v = normalize(u_eye - w.xyz);\n"
+    "    if (dot(n, v) < 0.0) n = -n;\n"
+    "    vec3 c = u_diffuse * mix(u_amb_ground, u_amb_sky, 0.5 + 0.5 * n.y);\n"
+    "    c += light(n, v, u_key_dir, u_key_col);\n"
+    "    c += light(n, v, u_fill_dir, u_fill_col);\n"
+    "    v_color = srgb(tone(c));\n"
+    "    gl_Position = u_viewproj * w;\n"
+    "}\n";
+
+static const char *MESH_FS = "#version 330 core\n"
+                             "in vec3 v_color;\n"
+                             "out vec4 o_color;\n"
+                             "void main() {\n"
+                             "    o_color = vec4(v_color, 1.0);\n"
+                             "}\n";
+
+/* the ground quad: world position to the fragment shader */
+static const char *GROUND_VS = "#version 330 core\n"
+                               "layout(location = 0) in vec3 a_pos;\n"
+                               "uniform mat4 u_viewproj;\n"
+                               "out vec3 v_pos;\n"
+                               "void main() {\n"
+                               "    v_pos = a_pos;\n"
+                               "    gl_Position = u_viewproj * vec4(a_pos, 1.0);\n"
+                               "}\n";
+
+/* the ground: a flat plane lit alike everywhere, so its three colours (plane, minor line,
+ * major line) arrive shaded and encoded; grid lines of constant pixel width from the
+ * derivatives of the grid coordinate, fading out where they crowd below a pixel and with
+ * distance from the target; a fog toward the horizon colour hides the plane's edge */
+static const char *GROUND_FS =
+    "#version 330 core\n"
+    "in vec3 v_pos;\n"
+    "uniform vec3 u_eye;\n"
+    "uniform vec3 u_color, u_minor, u_major, u_horizon;\n"
+    "uniform float u_spacing, u_major_every, u_line_px;\n"
+    "uniform vec2 u_center, u_fade, u_fog;\n"
+    "out vec4 o_color;\n"
+    "void main() {\n"
+    "    vec2 p = v_pos.xz / u_spacing;\n"
+    "    vec2 fw = max(fwidth(p), vec2(1e-6));\n"
+    "    float crowd = clamp(1.5 - 2.0 * max(fw.x, fw.y), 0.0, 1.0);\n"
+    "    vec2 d = abs(fract(p - 0.5) - 0.5) / fw;\n"
+    "    float minor = clamp(0.5 * u_line_px + 0.5 - min(d.x, d.y), 0.0, 1.0);\n"
+    "    vec2 q = p / u_major_every, fq = fw / u_major_every;\n"
+    "    vec2 dq = abs(fract(q - 0.5) - 0.5) / fq;\n"
+    "    float major = clamp(0.8 * u_line_px + 0.5 - min(dq.x, dq.y), 0.0, 1.0);\n"
+    "    float fade = crowd * (1.0 - smoothstep(u_fade.x, u_fade.y, length(v_pos.xz - "
+    "u_center)));\n"
+    "    vec3 col = mix(u_color, u_minor, minor * fade);\n"
+    "    col = mix(col, u_major, major * fade);\n"
+    "    float fog = smoothstep(u_fog.x, u_fog.y, length(v_pos - u_eye));\n"
+    "    o_color = vec4(mix(col, u_horizon, fog), 1.0);\n"
+    "}\n";
+
+/* a full-screen triangle at the far plane (sky) or at any depth (downsampling); v_dir is the
+ * view ray through the vertex (points of the far plane are affine in NDC, so the ray
+ * interpolates exactly) */
+static const char *FULLSCREEN_VS = "#version 330 core\n"
+                                   "uniform mat4 u_inv_viewproj;\n"
+                                   "uniform vec3 u_eye;\n"
+                                   "out vec3 v_dir;\n"
+                                   "void main() {\n"
+                                   "    vec2 p = vec2(float((gl_VertexID & 1) << 2) - 1.0,\n"
+                                   "                  float((gl_VertexID & 2) << 1) - 1.0);\n"
+                                   "    vec4 w = u_inv_viewproj * vec4(p, 1.0, 1.0);\n"
+                                   "    v_dir = w.xyz / w.w - u_eye;\n"
+                                   "    gl_Position = vec4(p, 1.0, 1.0);\n"
+                                   "}\n";
+
+/* the sky: from the horizon colour up to the zenith colour with the ray's elevation */
+static const char *SKY_FS = "#version 330 core\n"
+                            "in vec3 v_dir;\n"
+                            "uniform vec3 u_top, u_horizon;\n"
+                            "out vec4 o_color;\n"
+                            "void main() {\n"
+                            "    float t = sqrt(clamp(normalize(v_dir).y, 0.0, 1.0));\n"
+                            "    o_color = vec4(mix(u_horizon, u_top, t), 1.0);\n"
+                            "}\n";
+
+/* shadows: every vertex pushed along the key light onto the ground (vertices below the ground
+ * straight down onto it); the fragment multiplies the colour under it */
+static const char *SHADOW_VS =
+    "#version 330 core\n"
+    "layout(location = 0) in vec3 a_pos;\n"
+    "uniform mat4 u_model;\n"
+    "uniform mat4 u_viewproj;\n"
+    "uniform vec3 u_light;\n"
+    "uniform float u_ground;\n"
+    "void main() {\n"
+    "    vec3 w = (u_model * vec4(a_pos, 1.0)).xyz;\n"
+    "    float h = max(w.y - u_ground, 0.0);\n"
+    "    vec3 p = vec3(w.x, u_ground, w.z) - u_light * (h / u_light.y);\n"
+    "    p.y = u_ground;\n"
+    "    gl_Position = u_viewproj * vec4(p, 1.0);\n"
+    "}\n";
+
+static const char *SHADOW_FS = "#version 330 core\n"
+                               "uniform float u_keep;\n"
+                               "out vec4 o_color;\n"
+                               "void main() {\n"
+                               "    o_color = vec4(u_keep, u_keep, u_keep, 1.0);\n"
+                               "}\n";
+
+/* a plain full-screen triangle */
+static const char *PLAIN_VS = "#version 330 core\n"
+                              "void main() {\n"
+                              "    vec2 p = vec2(float((gl_VertexID & 1) << 2) - 1.0,\n"
+                              "                  float((gl_VertexID & 2) << 1) - 1.0);\n"
+                              "    gl_Position = vec4(p, 0.0, 1.0);\n"
+                              "}\n";
+
+/* supersampling: the mean of factor x factor texels per output pixel */
+static const char *DOWN_FS = "#version 330 core\n"
+                             "uniform sampler2D u_src;\n"
+                             "uniform int u_factor;\n"
+                             "out vec4 o_color;\n"
+                             "void main() {\n"
+                             "    ivec2 base = ivec2(gl_FragCoord.xy) * u_factor;\n"
+                             "    vec4 sum = vec4(0.0);\n"
+                             "    for (int j = 0; j < u_factor; j++)\n"
+                             "        for (int i = 0; i < u_factor; i++)\n"
+                             "            sum += texelFetch(u_src, base + ivec2(i, j), 0);\n"
+                             "    o_color = sum / float(u_factor * u_factor);\n"
+                             "}\n";
+
+/* ---------------------------------------------------------------- helpers */
+
+static GLuint compile(GLenum type, const char *src, const char *what, char *err, size_t errlen)
+{
+    GLuint sh = glCreateShader(type);
+    glShaderSource(sh, 1, &src, NULL);
+    glCompileShader(sh);
+    GLint ok = 0;
+    glGetShaderiv(sh, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        char log[400] = "";
+        glGetShaderInfoLog(sh, sizeof log, NULL, log);
+        log[strcspn(log, "\n")] = '\0';
+        snprintf(err, errlen, "GL: %s shader: %s", what, log);
+        glDeleteShader(sh);
+        return 0;
+    }
+    return sh;
+}
+
+static GLuint program(const char *vs, const char *fs, const char *what, char *err, size_t errlen)
+{
+    GLuint v = compile(GL_VERTEX_SHADER, vs, what, err, errlen);
+    if (!v) return 0;
+    GLuint f = compile(GL_FRAGMENT_SHADER, fs, what, err, errlen);
+    if (!f) {
+        glDeleteShader(v);
+        return 0;
+    }
+    GLuint p = glCreateProgram();
+    glAttachShader(p, v);
+    glAttachShader(p, f);
+    glLinkProgram(p);
+    glDeleteShader(v);
+    glDeleteShader(f);
+    GLint ok = 0;
+    glGetProgramiv(p, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        char log[400] = "";
+        glGetProgramInfoLog(p, sizeof log, NULL, log);
+        log[strcspn(log, "\n")] = '\0';
+        snprintf(err, errlen, "GL: %s program: %s", what, log);
+        glDeleteProgram(p);
+        return 0;
+    }
+    return p;
+}
+
+static void mat4f(const double *m, GLfloat *f, int n)
+{
+    for (int i = 0; i < n; i++) f[i] = (GLfloat)m[i];
+}
+
+static void uniform_mat4(GLint loc, const double m[16])
+{
+    GLfloat f[16];
+    mat4f(m, f, 16);
+    glUniformMatrix4fv(loc, 1, GL_FALSE, f);
+}
+
+static void uniform_v3d(GLint loc, const double v[3])
+{
+    glUniform3f(loc, (GLfloat)v[0], (GLfloat)v[1], (GLfloat)v[2]);
+}
+
+/* general 4x4 inverse (cofactors); returns 0 when singular */
+static int invert4(const double m[16], double inv[16])
+{
+    double t[16];
+    t[0] = m[5] * m[10] * m[15] - m[5] * m[11] * m[14] - m[9] * m[6] * m[15] + m[9] * m[7] * m[14] +
+           m[13] * m[6] * m[11] - m[13] * m[7] * m[10];
+    t[4] = -m[4] * m[10] * m[15] + m[4] * m[11] * m[14] + m[8] * m[6] * m[15] -
+           m[8] * m[7] * m[14] - m[12] * m[6] * m[11] + m[12] * m[7] * m[10];
+    t[8] = m[4] * m[9] * m[15] - m[4] * m[11] * m[13] - m[8] * m[5] * m[15] + m[8] * m[7] * m[13] +
+           m[12] * m[5] * m[11] - m[12] * m[7] * m[9];
+    t[12] = -m[4] * m[9] * m[14] + m[4] * m[10] * m[13] + m[8] * m[5] * m[14] -
+            m[8] * m[6] * m[13] - m[12] * m[5] * m[10] + m[12] * m[6] * m[9];
+    t[1] = -m[1] * m[10] * m[15] + m[1] * m[11] * m[14] + m[9] * m[2] * m[15] -
+           m[9] * m[3] * m[14] - m[13] * m[2] * m[11] + m[13] * m[3] * m[10];
+    t[5] = m[0] * m[10] * m[15] - m[0] * m[11] * m[14] - m[8] * m[2] * m[15] + m[8] * m[3] * m[14] +
+           m[12] * m[2] * m[11] - m[12] * m[3] * m[10];
+    t[9] = -m[0] * m[9] * m[15] + m[0] * m[11] * m[13] + m[8] * m[1] * m[15] - m[8] * m[3] * m[13] -
+           m[12] * m[1] * m[11] + m[12] * m[3] * m[9];
+    t[13] = m[0] * m[9] * m[14] - m[0] * m[10] * m[13] - m[8] * m[1] * m[14] + m[8] * m[2] * m[13] +
+            m[12] * m[1] * m[10] - m[12] * m[2] * m[9];
+    t[2] = m[1] * m[6] * m[15] - m[1] * m[7] * m[14] - m[5] * m[2] * m[15] + m[5] * m[3] * m[14] +
+           m[13] * m[2] * m[7] - m[13] * m[3] * m[6];
+    t[6] = -m[0] * m[6] * m[15] + m[0] * m[7] * m[14] + m[4] * m[2] * m[15] - m[4] * m[3] * m[14] -
+           m[12] * m[2] * m[7] + m[12] * m[3] * m[6];
+    t[10] = m[0] * m[5] * m[15] - m[0] * m[7] * m[13] - m[4] * m[1] * m[15] + m[4] * m[3] * m[13] +
+            m[12] * m[1] * m[7] - m[12] * m[3] * m[5];
+    t[14] = -m[0] * m[5] * m[14] + m[0] * m[6] * m[13] + m[4] * m[1] * m[14] - m[4] * m[2] * m[13] -
+            m[12] * m[1] * m[6] + m[12] * m[2] * m[5];
+    t[3] = -m[1] * m[6] * m[11] + m[1] * m[7] * m[10] + m[5] * m[2] * m[11] - m[5] * m[3] * m[10] -
+           m[9] * m[2] * m[7] + m[9] * m[3] * m[6];
+    t[7] = m[0] * m[6] * m[11] - m[0] * m[7] * m[10] - m[4] * m[2] * m[11] + m[4] * m[3] * m[10] +
+           m[8] * m[2] * m[7] - m[8] * m[3] * m[6];
+    t[11] = -m[0] * m[5] * m[11] + m[0] * m[7] * m[9] + m[4] * m[1] * m[11] - m[4] * m[3] * m[9] -
+            m[8] * m[1] * m[7] + m[8] * m[3] * m[5];
+    t[15] = m[0] * m[5] * m[10] - m[0] * m[6] * m[9] - m[4] * m[1] * m[10] + m[4] * m[2] * m[9] +
+            m[8] * m[1] * m[6] - m[8] * m[2] * m[5];
+    double det = m[0] * t[0] + m[1] * t[4] + m[2] * t[8] + m[3] * t[12];
+    if (det == 0) return 0;
+    for (int i = 0; i < 16; i++) inv[i] = t[i] / det;
+    return 1;
+}
+
+/* bind the context (OSMesa's colour buffer is the dummy) */
+static int make_current(bhl_gl *g)
+{
+    if (OSMesaGetCurrentContext() == g->ctx) return 0;
+    if (!OSMesaMakeCurrent(g->ctx, g->dummy, GL_UNSIGNED_BYTE, DUMMY_SIDE, DUMMY_SIDE)) return -1;
+    return 0;
+}
+
+static int has_extension(const char *name)
+{
+    GLint n = 0;
+    glGetIntegerv(GL_NUM_EXTENSIONS, &n);
+    for (GLint i = 0; i < n; i++) {
+        const char *e = (const char *)glGetStringi(GL_EXTENSIONS, (GLuint)i);
+        if (e && strcmp(e, name) == 0) return 1;
+    }
+    return 0;
+}
+
+/* ---------------------------------------------------------------- set-up */
+
+static int setup_programs(bhl_gl *g, char *err, size_t errlen)
+{
+    g->prog_mesh = program(MESH_VS, MESH_FS, "mesh", err, errlen);
+    g->prog_shadow = program(SHADOW_VS, SHADOW_FS, "shadow", err, errlen);
+    g->prog_ground = program(GROUND_VS, GROUND_FS, "ground", err, errlen);
+    g->prog_sky = program(FULLSCREEN_VS, SKY_FS, "sky", err, errlen);
+    g->prog_down = program(PLAIN_VS, DOWN_FS, "downsample", err, errlen);
+    if (!g->prog_mesh || !g->prog_shadow || !g->prog_ground || !g->prog_sky || !g->prog_down)
+        return -1;
+    GLuint p = g->prog_mesh;
+    g->um.model = glGetUniformLocation(p, "u_model");
+    g->um.normal = glGetUniformLocation(p, "u_normal");
+    g->um.viewproj = glGetUniformLocation(p, "u_viewproj");
+    g->um.eye = glGetUniformLocation(p, "u_eye");
+    g->um.key_dir = glGetUniformLocation(p, "u_key_dir");
+    g->um.key_col = glGetUniformLocation(p, "u_key_col");
+    g->um.fill_dir = glGetUniformLocation(p, "u_fill_dir");
+    g->um.fill_col = glGetUniformLocation(p, "u_fill_col");
+    g->um.amb_sky = glGetUniformLocation(p, "u_amb_sky");
+    g->um.amb_ground = glGetUniformLocation(p, "u_amb_ground");
+    g->um.diffuse = glGetUniformLocation(p, "u_diffuse");
+    g->um.spec = glGetUniformLocation(p, "u_spec");
+    g->um.shin = glGetUniformLocation(p, "u_shin");
+    p = g->prog_shadow;
+    g->ush.model = glGetUniformLocation(p, "u_model");
+    g->ush.viewproj = glGetUniformLocation(p, "u_viewproj");
+    g->ush.light = glGetUniformLocation(p, "u_light");
+    g->ush.ground = glGetUniformLocation(p, "u_ground");
+    g->ush.keep = glGetUniformLocation(p, "u_keep");
+    p = g->prog_ground;
+    g->ug.viewproj = glGetUniformLocation(p, "u_viewproj");
+    g->ug.eye = glGetUniformLocation(p, "u_eye");
+    g->ug.color = glGetUniformLocation(p, "u_color");
+    g->ug.minor = glGetUniformLocation(p, "u_minor");
+    g->ug.major = glGetUniformLocation(p, "u_major");
+    g->ug.horizon = glGetUniformLocation(p, "u_horizon");
+    g->ug.spacing = glGetUniformLocation(p, "u_spacing");
+    g->ug.major_every = glGetUniformLocation(p, "u_major_every");
+    g->ug.line_px = glGetUniformLocation(p, "u_line_px");
+    g->ug.center = glGetUniformLocation(p, "u_center");
+    g->ug.fade = glGetUniformLocation(p, "u_fade");
+    g->ug.fog = glGetUniformLocation(p, "u_fog");
+    p = g->prog_sky;
+    g->us.inv_viewproj = glGetUniformLocation(p, "u_inv_viewproj");
+    g->us.eye = glGetUniformLocation(p, "u_eye");
+    g->us.top = glGetUniformLocation(p, "u_top");
+    g->us.horizon = glGetUniformLocation(p, "u_horizon");
+    p = g->prog_down;
+    g->ud.src = glGetUniformLocation(p, "u_src");
+    g->ud.factor = glGetUniformLocation(p, "u_factor");
+    return 0;
+}
+
+/* a renderbuffer of a format, multisampled when samples > 1 */
+static GLuint renderbuffer(GLenum format, int samples, int w, int h)
+{
+    GLuint rb;
+    glGenRenderbuffers(1, &rb);
+    glBindRenderbuffer(GL_RENDERBUFFER, rb);
+    if (samples > 1)
+        glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, format, w, h);
+    else
+        glRenderbufferStorage(GL_RENDERBUFFER, format, w, h);
+    return rb;
+}
+
+/* a framebuffer of a colour renderbuffer or texture and an optional depth-stencil one */
+static GLuint framebuffer(GLuint color_rb, GLuint color_tex, GLuint ds_rb)
+{
+    GLuint fb;
+    glGenFramebuffers(1, &fb);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb);
+    if (color_tex)
+        glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, color_tex, 0);
+    else
+        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_rb);
+    if (ds_rb)
+        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER,
+                                  ds_rb);
+    return fb;
+}
+
+static int setup_framebuffers(bhl_gl *g, char *err, size_t errlen)
+{
+    GLint max_samples = 0, max_size = 0;
+    glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+    glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
+    int ms = g->aa == BHL_AA_MSAA ? g->samples : 1;
+    if (ms > max_samples) {
+        snprintf(err, errlen, "GL: %d MSAA samples asked, %s has at most %d", ms, g->name,
+                 max_samples);
+        return -1;
+    }
+    g->rw = g->width * (g->aa == BHL_AA_SSAA ? g->samples : 1);
+    g->rh = g->height * (g->aa == BHL_AA_SSAA ? g->samples : 1);
+    if (g->rw > max_size || g->rh > max_size) {
+        snprintf(err, errlen, "GL: render buffers of %d x %d exceed %s's limit %d", g->rw, g->rh,
+                 g->name, max_size);
+        return -1;
+    }
+    /* the draw target: supersampled colour is a texture for the downsampling pass */
+    if (g->aa == BHL_AA_SSAA) {
+        glGenTextures(1, &g->tex_draw_color);
+        glBindTexture(GL_TEXTURE_2D, g->tex_draw_color);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, g->rw, g->rh, 0, GL_RGBA, GL_UNSIGNED_BYTE, NULL);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
+    } else {
+        g->rb_draw_color = renderbuffer(GL_RGBA8, ms, g->rw, g->rh);
+    }
+    g->rb_draw_ds = renderbuffer(GL_DEPTH24_STENCIL8, ms, g->rw, g->rh);
+    g->fb_draw = framebuffer(g->rb_draw_color, g->tex_draw_color, g->rb_draw_ds);
+    /* the background cache, same formats */
+    g->rb_bg_color = renderbuffer(GL_RGBA8, ms, g->rw, g->rh);
+    g->rb_bg_ds = renderbuffer(GL_DEPTH24_STENCIL8, ms, g->rw, g->rh);
+    g->fb_bg = framebuffer(g->rb_bg_color, 0, g->rb_bg_ds);
+    /* the output and the resolved background */
+    g->rb_out = renderbuffer(GL_RGBA8, 1, g->width, g->height);
+    g->fb_out = framebuffer(g->rb_out, 0, 0);
+    g->rb_bg_out = renderbuffer(GL_RGBA8, 1, g->width, g->height);
+    g->fb_bg_out = framebuffer(g->rb_bg_out, 0, 0);
+    GLuint fbs[4] = {g->fb_draw, g->fb_bg, g->fb_out, g->fb_bg_out};
+    for (int i = 0; i < 4; i++) {
+        glBindFramebuffer(GL_FRAMEBUFFER, fbs[i]);
+        GLenum st = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+        if (st != GL_FRAMEBUFFER_COMPLETE) {
+            glBindFramebuffer(GL_FRAMEBUFFER, 0);
+            snprintf(err, errlen, "GL: framebuffer %d incomplete (status 0x%x)", i, (unsigned)st);
+            return -1;
+        }
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    return 0;
+}
+
+/* the ground: two triangles; the scene's ground sets their extent at draw time */
+static void setup_ground(bhl_gl *g)
+{
+    glGenVertexArrays(1, &g->vao_empty);
+    glGenVertexArrays(1, &g->vao_ground);
+    glGenBuffers(1, &g->vbo_ground);
+    glBindVertexArray(g->vao_ground);
+    glBindBuffer(GL_ARRAY_BUFFER, g->vbo_ground);
+    glBufferData(GL_ARRAY_BUFFER, 6 * 3 * sizeof(GLfloat), NULL, GL_DYNAMIC_DRAW);
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(GLfloat), (void *)0);
+    glBindVertexArray(0);
+}
+
+int bhl_gl_create(const bhl_gl_opts *o, bhl_gl **out, char *err, size_t errlen)
+{
+    *out = NULL;
+    if (o->width < 1 || o->height < 1 || o->aa < BHL_AA_NONE || o->aa > BHL_AA_SSAA ||
+        (o->aa != BHL_AA_NONE && o->samples < 2)) {
+        snprintf(err, errlen, "GL: bad frame size %d x %d or anti-aliasing %d x %d", o->width,
+                 o->height, o->aa, o->samples);
+        return BHL_EINVAL;
+    }
+    bhl_gl *g = calloc(1, sizeof *g);
+    if (!g) {
+        snprintf(err, errlen, "GL: out of memory");
+        return BHL_ENOMEM;
+    }
+    g->width = o->width;
+    g->height = o->height;
+    g->aa = o->aa;
+    g->samples = o->aa == BHL_AA_NONE ? 1 : o->samples;
+    g->cull = o->cull;
+
+    /* a core-profile context; every buffer we draw into is a framebuffer object */
+    const int attribs[] = {OSMESA_FORMAT,
+                           OSMESA_RGBA,
+                           OSMESA_DEPTH_BITS,
+                           0,
+                           OSMESA_STENCIL_BITS,
+                           0,
+                           OSMESA_PROFILE,
+                           OSMESA_CORE_PROFILE,
+                           OSMESA_CONTEXT_MAJOR_VERSION,
+                           GL_MAJOR,
+                           OSMESA_CONTEXT_MINOR_VERSION,
+                           GL_MINOR,
+                           0};
+    g->ctx = OSMesaCreateContextAttribs(attribs, NULL);
+    if (!g->ctx) {
+        snprintf(err, errlen,
+                 "OSMesa: cannot create an OpenGL %d.%d core context (needs Mesa's gallium "
+                 "OSMesa with llvmpipe or softpipe: install libosmesa6; GALLIUM_DRIVER, if "
+                 "set, must name one of them)",
+                 GL_MAJOR, GL_MINOR);
+        free(g);
+        return BHL_EUNAVAIL;
+    }
+    if (make_current(g)) {
+        snprintf(err, errlen, "OSMesa: cannot make the context current");
+        OSMesaDestroyContext(g->ctx);
+        free(g);
+        return BHL_EUNAVAIL;
+    }
+    const char *name = (const char *)glGetString(GL_RENDERER);
+    snprintf(g->name, sizeof g->name, "%s", name ? name : "unknown renderer");
+    g->pack_invert = has_extension("GL_MESA_pack_invert");
+
+    int rc = BHL_OK;
+    if (setup_programs(g, err, errlen))
+        rc = BHL_EUNAVAIL;
+    else if (setup_framebuffers(g, err, errlen))
+        rc = BHL_EINVAL;
+    if (rc == BHL_OK) {
+        setup_ground(g);
+        GLenum e = glGetError();
+        if (e != GL_NO_ERROR) {
+            snprintf(err, errlen, "GL: error 0x%x while setting up", (unsigned)e);
+            rc = e == GL_OUT_OF_MEMORY ? BHL_ENOMEM : BHL_EUNAVAIL;
+        }
+    }
+    if (rc != BHL_OK) {
+        bhl_gl_destroy(g);
+        return rc;
+    }
+    *out = g;
+    return BHL_OK;
+}
+
+void bhl_gl_destroy(bhl_gl *g)
+{
+    if (!g) return;
+    if (g->ctx && make_current(g) == 0) {
+        for (int i = 0; i < BHL_SCENE_MESH_SLOTS; i++) {
+            if (g->vbo[i]) glDeleteBuffers(1, &g->vbo[i]);
+            if (g->vao[i]) glDeleteVertexArrays(1, &g->vao[i]);
+        }
+        if (g->vbo_ground) glDeleteBuffers(1, &g->vbo_ground);
+        if (g->vao_ground) glDeleteVertexArrays(1, &g->vao_ground);
+        if (g->vao_empty) glDeleteVertexArrays(1, &g->vao_empty);
+        GLuint fbs[4] = {g->fb_draw, g->fb_bg, g->fb_out, g->fb_bg_out};
+        GLuint rbs[7] = {g->rb_draw_color,
+                         g->rb_draw_ds,
+                         g->rb_bg_color,
+                         g->rb_bg_ds,
+                         g->rb_out,
+                         g->rb_bg_out,
+                         0};
+        for (int i = 0; i < 4; i++)
+            if (fbs[i]) glDeleteFramebuffers(1, &fbs[i]);
+        for (int i = 0; i < 6; i++)
+            if (rbs[i]) glDeleteRenderbuffers(1, &rbs[i]);
+        if (g->tex_draw_color) glDeleteTextures(1, &g->tex_draw_color);
+        GLuint progs[5] = {g->prog_mesh, g->prog_shadow, g->prog_ground, g->prog_sky, g->prog_down};
+        for (int i = 0; i < 5; i++)
+            if (progs[i]) glDeleteProgram(progs[i]);
+        OSMesaMakeCurrent(NULL, NULL, 0, 0, 0);
+    }
+    if (g->ctx) OSMesaDestroyContext(g->ctx);
+    free(g);
+}
+
+const char *bhl_gl_renderer_name(const bhl_gl *g)
+{
+    return g->name;
+}
+
+void bhl_gl_set_full_frame(bhl_gl *g, int on)
+{
+    g->full_frame = on;
+}
+
+/* ---------------------------------------------------------------- meshes */
+
+int bhl_gl_upload(bhl_gl *g, int slot, const bhl_mesh *mesh, char *err, size_t errlen)
+{
+    if (slot < 0 || slot >= BHL_SCENE_MESH_SLOTS || !mesh || mesh->n_tris < 1) {
+        snprintf(err, errlen, "GL: bad mesh slot %d or empty mesh", slot);
+        return BHL_EINVAL;
+    }
+    size_t nv = (size_t)mesh->n_tris * 3;
+    GLfloat *v = malloc(nv * 6 * sizeof *v);
+    if (!v) {
+        snprintf(err, errlen, "GL: out of memory for a mesh of %d triangles", mesh->n_tris);
+        return BHL_ENOMEM;
+    }
+    /* interleave positions and normals: x y z nx ny nz per vertex */
+    for (size_t i = 0; i < nv; i++) {
+        memcpy(v + 6 * i, mesh->pos + 3 * i, 3 * sizeof *v);
+        memcpy(v + 6 * i + 3, mesh->nrm + 3 * i, 3 * sizeof *v);
+    }
+    if (make_current(g)) {
+        free(v);
+        snprintf(err, errlen, "OSMesa: cannot make the context current");
+        return BHL_EUNAVAIL;
+    }
+    if (!g->vao[slot]) {
+        glGenVertexArrays(1, &g->vao[slot]);
+        glGenBuffers(1, &g->vbo[slot]);
+    }
+    glBindVertexArray(g->vao[slot]);
+    glBindBuffer(GL_ARRAY_BUFFER, g->vbo[slot]);
+    glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(nv * 6 * sizeof *v), v, GL_STATIC_DRAW);
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(GLfloat), (void *)0);
+    glEnableVertexAttribArray(1);
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(GLfloat),
+                          (void *)(3 * sizeof(GLfloat)));
+    glBindVertexArray(0);
+    free(v);
+    g->n_vertices[slot] = (GLsizei)nv;
+    GLenum e = glGetError();
+    if (e != GL_NO_ERROR) {
+        g->n_vertices[slot] = 0;
+        snprintf(err, errlen, "GL: error 0x%x uploading %d triangles", (unsigned)e, mesh->n_tris);
+        return e == GL_OUT_OF_MEMORY ? BHL_ENOMEM : BHL_EINVAL;
+    }
+    return BHL_OK;
+}
+
+/* ---------------------------------------------------------------- drawing */
+
+static void draw_meshes(bhl_gl *g, const bhl_scene *s)
+{
+    glUseProgram(g->prog_mesh);
+    uniform_mat4(g->um.viewproj, s->viewproj);
+    uniform_v3d(g->um.eye, s->cam.eye);
+    glUniform3fv(g->um.key_dir, 1, s->key.dir);
+    glUniform3fv(g->um.key_col, 1, s->key.color);
+    glUniform3fv(g->um.fill_dir, 1, s->fill.dir);
+    glUniform3fv(g->um.fill_col, 1, s->fill.color);
+    glUniform3fv(g->um.amb_sky, 1, s->ambient_sky);
+    glUniform3fv(g->um.amb_ground, 1, s->ambient_ground);
+    for (int i = 0; i < s->n_inst; i++) {
+        const bhl_instance *in = &s->inst[i];
+        if (!g->n_vertices[in->mesh]) continue;
+        const bhl_scene_material *mt = &s->materials[in->material];
+        GLfloat nm[9];
+        mat4f(in->normal, nm, 9);
+        uniform_mat4(g->um.model, in->model);
+        glUniformMatrix3fv(g->um.normal, 1, GL_FALSE, nm);
+        glUniform3fv(g->um.diffuse, 1, mt->diffuse);
+        glUniform1f(g->um.spec, mt->specular);
+        glUniform1f(g->um.shin, mt->shininess);
+        /* a reflected member winds its triangles the other way */
+        glFrontFace(in->reflected ? GL_CW : GL_CCW);
+        glBindVertexArray(g->vao[in->mesh]);
+        glDrawArrays(GL_TRIANGLES, 0, g->n_vertices[in->mesh]);
+    }
+}
+
+static void draw_shadows(bhl_gl *g, const bhl_scene *s)
+{
+    const bhl_shadow *sh = &s->shadow;
+    if (!sh->enabled) return;
+    glUseProgram(g->prog_shadow);
+    uniform_mat4(g->ush.viewproj, s->viewproj);
+    glUniform3fv(g->ush.light, 1, sh->dir);
+    glUniform1f(g->ush.ground, (GLfloat)s->ground.y);
+    glUniform1f(g->ush.keep, sh->keep);
+    /* on the ground (pulled toward the camera so it wins against the plane's own depth), not
+     * through the machine; each pixel darkened once (stencil); colour multiplied */
+    glEnable(GL_POLYGON_OFFSET_FILL);
+    glPolygonOffset(-1.0f, -2.0f);
+    glDepthFunc(GL_LEQUAL);
+    glDepthMask(GL_FALSE);
+    glEnable(GL_STENCIL_TEST);
+    glStencilFunc(GL_EQUAL, 0, 0xff);
+    glStencilOp(GL_KEEP, GL_KEEP, GL_INCR);
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_ZERO, GL_SRC_COLOR);
+    /* a closed mesh's shadow is the shadow of its faces toward the light: those project onto
+     * the ground with their winding kept, as the camera above the ground sees it */
+    if (g->cull) glEnable(GL_CULL_FACE);
+    for (int i = 0; i < s->n_inst; i++) {
+        const bhl_instance *in = &s->inst[i];
+        if (!g->n_vertices[in->mesh]) continue;
+        glFrontFace(in->reflected ? GL_CW : GL_CCW);
+        uniform_mat4(g->ush.model, in->model);
+        glBindVertexArray(g->vao[in->mesh]);
+        glDrawArrays(GL_TRIANGLES, 0, g->n_vertices[in->mesh]);
+    }
+    glDisable(GL_CULL_FACE);
+    glFrontFace(GL_CCW);
+    glDisable(GL_BLEND);
+    glDisable(GL_STENCIL_TEST);
+    glDepthMask(GL_TRUE);
+    glDepthFunc(GL_LESS);
+    glDisable(GL_POLYGON_OFFSET_FILL);
+}
+
+/* the shaders' tone curve and exact sRGB encoding, for colours shaded once per frame */
+static double tone1(double x)
+{
+    x = (x > 0 ? x : 0) * 0.8;
+    double y = (x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14);
+    return y < 0 ? 0 : y > 1 ? 1 : y;
+}
+
+static double srgb1(double c)
+{
+    return c <= 0.0031308 ? 12.92 * c : 1.055 * pow(c, 1.0 / 2.4) - 0.055;
+}
+
+/* an albedo on the ground plane (normal +y): hemisphere ambient from the sky and the key
+ * light, toned and encoded */
+static void ground_color(const bhl_scene *s, const float albedo[3], GLfloat out[3])
+{
+    double key = s->key.dir[1] > 0 ? s->key.dir[1] : 0;
+    for (int i = 0; i < 3; i++)
+        out[i] = (GLfloat)srgb1(tone1(albedo[i] * (s->ambient_sky[i] + s->key.color[i] * key)));
+}
+
+static void draw_ground(bhl_gl *g, const bhl_scene *s)
+{
+    const bhl_ground *gr = &s->ground;
+    double x0 = gr->center[0] - gr->half_extent, x1 = gr->center[0] + gr->half_extent;
+    double z0 = gr->center[1] - gr->half_extent, z1 = gr->center[1] + gr->half_extent;
+    GLfloat y = (GLfloat)gr->y;
+    GLfloat quad[18] = {(GLfloat)x0, y, (GLfloat)z0, (GLfloat)x1, y, (GLfloat)z1,
+                        (GLfloat)x1, y, (GLfloat)z0, (GLfloat)x0, y, (GLfloat)z0,
+                        (GLfloat)x0, y, (GLfloat)z1, (GLfloat)x1, y, (GLfloat)z1};
+    GLfloat plane[3], minor[3], major[3], hz[3];
+    ground_color(s, gr->color, plane);
+    ground_color(s, gr->minor_color, minor);
+    ground_color(s, gr->major_color, major);
+    for (int i = 0; i < 3; i++) hz[i] = (GLfloat)srgb1(s->sky_horizon[i]);
+    glUseProgram(g->prog_ground);
+    uniform_mat4(g->ug.viewproj, s->viewproj);
+    uniform_v3d(g->ug.eye, s->cam.eye);
+    glUniform3fv(g->ug.color, 1, plane);
+    glUniform3fv(g->ug.minor, 1, minor);
+    glUniform3fv(g->ug.major, 1, major);
+    /* the fog ends in the sky's horizon colour */
+    glUniform3fv(g->ug.horizon, 1, hz);
+    glUniform1f(g->ug.spacing, (GLfloat)gr->spacing);
+    glUniform1f(g->ug.major_every, (GLfloat)gr->major_every);
+    /* line widths are in output pixels: a supersampled buffer has more of them */
+    glUniform1f(g->ug.line_px, (GLfloat)(gr->line_width * (g->aa == BHL_AA_SSAA ? g->samples : 1)));
+    glUniform2f(g->ug.center, (GLfloat)s->cam.target[0], (GLfloat)s->cam.target[2]);
+    glUniform2f(g->ug.fade, (GLfloat)gr->fade_near, (GLfloat)gr->fade_far);
+    glUniform2f(g->ug.fog, (GLfloat)(gr->fog_near), (GLfloat)(gr->fog_far));
+    glBindVertexArray(g->vao_ground);
+    glBindBuffer(GL_ARRAY_BUFFER, g->vbo_ground);
+    glBufferSubData(GL_ARRAY_BUFFER, 0, sizeof quad, quad);
+    glDrawArrays(GL_TRIANGLES, 0, 6);
+}
+
+static void draw_sky(bhl_gl *g, const bhl_scene *s)
+{
+    double inv[16];
+    if (!invert4(s->viewproj, inv)) return;
+    GLfloat top[3], hz[3];
+    for (int i = 0; i < 3; i++) {
+        top[i] = (GLfloat)srgb1(s->sky_top[i]);
+        hz[i] = (GLfloat)srgb1(s->sky_horizon[i]);
+    }
+    glUseProgram(g->prog_sky);
+    uniform_mat4(g->us.inv_viewproj, inv);
+    uniform_v3d(g->us.eye, s->cam.eye);
+    glUniform3fv(g->us.top, 1, top);
+    glUniform3fv(g->us.horizon, 1, hz);
+    /* only where nothing was drawn: the triangle sits on the far plane */
+    glDepthFunc(GL_LEQUAL);
+    glDepthMask(GL_FALSE);
+    glBindVertexArray(g->vao_empty);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glDepthMask(GL_TRUE);
+    glDepthFunc(GL_LESS);
+}
+
+/* ---------------------------------------------------------------- frames */
+
+/* the background's inputs from the scene */
+static void background_key(const bhl_scene *s, bg_key *k)
+{
+    memset(k, 0, sizeof *k);
+    memcpy(k->viewproj, s->viewproj, sizeof k->viewproj);
+    memcpy(k->eye, s->cam.eye, sizeof k->eye);
+    k->ground = s->ground;
+    k->key = s->key;
+    memcpy(k->ambient_sky, s->ambient_sky, sizeof k->ambient_sky);
+    memcpy(k->sky_top, s->sky_top, sizeof k->sky_top);
+    memcpy(k->sky_horizon, s->sky_horizon, sizeof k->sky_horizon);
+}
+
+/* copy a rectangle between framebuffers (scale: the source's pixels per destination pixel) */
+static void blit(GLuint src, GLuint dst, const int r[4], int scale_src, int scale_dst,
+                 GLbitfield what)
+{
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, src);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, dst);
+    glBlitFramebuffer(r[0] * scale_src, r[1] * scale_src, r[2] * scale_src, r[3] * scale_src,
+                      r[0] * scale_dst, r[1] * scale_dst, r[2] * scale_dst, r[3] * scale_dst, what,
+                      GL_NEAREST);
+}
+
+/* supersampled draw buffer (or the background's, via the draw texture) -> output, in r */
+static void downsample(bhl_gl *g, GLuint dst, const int r[4])
+{
+    glBindFramebuffer(GL_FRAMEBUFFER, dst);
+    glViewport(0, 0, g->width, g->height);
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(r[0], r[1], r[2] - r[0], r[3] - r[1]);
+    glDisable(GL_DEPTH_TEST);
+    glUseProgram(g->prog_down);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, g->tex_draw_color);
+    glUniform1i(g->ud.src, 0);
+    glUniform1i(g->ud.factor, g->samples);
+    glBindVertexArray(g->vao_empty);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glDisable(GL_SCISSOR_TEST);
+}
+
+/* the draw buffer's rectangle r (output pixels) resolved into the output */
+static void resolve(bhl_gl *g, const int r[4])
+{
+    if (r[2] <= r[0] || r[3] <= r[1]) return;
+    if (g->aa == BHL_AA_SSAA)
+        downsample(g, g->fb_out, r);
+    else
+        blit(g->fb_draw, g->fb_out, r, 1, 1, GL_COLOR_BUFFER_BIT);
+}
+
+/* sky, ground and grid into the background cache, and its resolved copy */
+static void draw_background(bhl_gl *g, const bhl_scene *s)
+{
+    glBindFramebuffer(GL_FRAMEBUFFER, g->fb_bg);
+    glViewport(0, 0, g->rw, g->rh);
+    glDisable(GL_SCISSOR_TEST);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
+    glClearDepth(1.0);
+    glClearStencil(0);
+    glClear(GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+    draw_ground(g, s);
+    draw_sky(g, s);
+    /* resolved: through the draw buffer, which the frames overwrite anyway */
+    const int full[4] = {0, 0, g->width, g->height};
+    const int full_r[4] = {0, 0, g->rw, g->rh};
+    blit(g->fb_bg, g->fb_draw, full_r, 1, 1,
+         GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+    if (g->aa == BHL_AA_SSAA)
+        downsample(g, g->fb_bg_out, full);
+    else
+        blit(g->fb_draw, g->fb_bg_out, full, 1, 1, GL_COLOR_BUFFER_BIT);
+    blit(g->fb_bg_out, g->fb_out, full, 1, 1, GL_COLOR_BUFFER_BIT);
+    g->prev_rect[0] = g->prev_rect[1] = g->prev_rect[2] = g->prev_rect[3] = 0;
+}
+
+static void rect_union(const int a[4], const int b[4], int out[4])
+{
+    if (a[2] <= a[0] || a[3] <= a[1]) {
+        memcpy(out, b, 4 * sizeof *out);
+        return;
+    }
+    if (b[2] <= b[0] || b[3] <= b[1]) {
+        memcpy(out, a, 4 * sizeof *out);
+        return;
+    }
+    out[0] = a[0] < b[0] ? a[0] : b[0];
+    out[1] = a[1] < b[1] ? a[1] : b[1];
+    out[2] = a[2] > b[2] ? a[2] : b[2];
+    out[3] = a[3] > b[3] ? a[3] : b[3];
+}
+
+int bhl_gl_draw(bhl_gl *g, const bhl_scene *s, uint8_t *rgba, char *err, size_t errlen)
+{
+    if (s->width != g->width || s->height != g->height) {
+        snprintf(err, errlen, "GL: scene is %d x %d, context %d x %d", s->width, s->height,
+                 g->width, g->height);
+        return BHL_EINVAL;
+    }
+    if (make_current(g)) {
+        snprintf(err, errlen, "OSMesa: cannot make the context current");
+        return BHL_EUNAVAIL;
+    }
+    /* the background, when the camera, ground or sky changed */
+    bg_key key;
+    background_key(s, &key);
+    if (!g->bg_valid || memcmp(&key, &g->bg, sizeof key) != 0) {
+        draw_background(g, s);
+        g->bg = key;
+        g->bg_valid = 1;
+    }
+    /* this frame's rectangle (output pixels) and in the render buffers */
+    int r[4];
+    if (g->full_frame) {
+        r[0] = r[1] = 0;
+        r[2] = g->width;
+        r[3] = g->height;
+    } else {
+        bhl_scene_screen_rect(s, r);
+    }
+    int k = g->aa == BHL_AA_SSAA ? g->samples : 1;
+    int rr[4] = {r[0] * k, r[1] * k, r[2] * k, r[3] * k};
+    int empty = r[2] <= r[0] || r[3] <= r[1];
+
+    /* the background back under this frame's rectangle, then the machine and its shadow */
+    glDisable(GL_SCISSOR_TEST);
+    if (!empty) {
+        blit(g->fb_bg, g->fb_draw, r, k, k,
+             GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+        glBindFramebuffer(GL_FRAMEBUFFER, g->fb_draw);
+        glViewport(0, 0, g->rw, g->rh);
+        glEnable(GL_SCISSOR_TEST);
+        glScissor(rr[0], rr[1], rr[2] - rr[0], rr[3] - rr[1]);
+        glEnable(GL_DEPTH_TEST);
+        glDepthFunc(GL_LESS);
+        glDepthMask(GL_TRUE);
+        if (g->cull)
+            glEnable(GL_CULL_FACE);
+        else
+            glDisable(GL_CULL_FACE);
+        draw_meshes(g, s);
+        glDisable(GL_CULL_FACE);
+        glFrontFace(GL_CCW);
+        draw_shadows(g, s);
+        glDisable(GL_SCISSOR_TEST);
+    }
+    /* the output: the background where the last frame drew, this frame's rectangle resolved */
+    int clean[4];
+    rect_union(g->prev_rect, r, clean);
+    if (clean[2] > clean[0] && clean[3] > clean[1])
+        blit(g->fb_bg_out, g->fb_out, clean, 1, 1, GL_COLOR_BUFFER_BIT);
+    if (!empty) resolve(g, r);
+    memcpy(g->prev_rect, r, sizeof g->prev_rect);
+
+    /* straight into the caller's buffer, top row first */
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, g->fb_out);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    glPixelStorei(GL_PACK_ROW_LENGTH, 0);
+    if (g->pack_invert) glPixelStorei(GL_PACK_INVERT_MESA, 1);
+    glReadPixels(0, 0, g->width, g->height, GL_RGBA, GL_UNSIGNED_BYTE, rgba);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    GLenum e = glGetError();
+    if (e != GL_NO_ERROR) {
+        snprintf(err, errlen, "GL: error 0x%x while drawing", (unsigned)e);
+        return BHL_EINVAL;
+    }
+    /* without the extension: flip the rows here */
+    if (!g->pack_invert) {
+        size_t row = (size_t)g->width * 4;
+        uint8_t tmp[4096];
+        for (int y = 0; y < g->height / 2; y++) {
+            uint8_t *a = rgba + (size_t)y * row, *b = rgba + (size_t)(g->height - 1 - y) * row;
+            for (size_t off = 0; off < row; off += sizeof tmp) {
+                size_t n = row - off < sizeof tmp ? row - off : sizeof tmp;
+                memcpy(tmp, a + off, n);
+                memcpy(a + off, b + off, n);
+                memcpy(b + off, tmp, n);
+            }
+        }
+    }
+    return BHL_OK;
+}

@@ -1,0 +1,357 @@
+/* render.c: the renderer object: meshes, scene, GL back end, HUD and PNG writers together.
+ *
+ * Thread layout: the caller's thread updates the scene, drives llvmpipe (which rasterises on
+ * its own LP_NUM_THREADS threads) and draws the HUD; PNG encoding and file writes run on the
+ * pool's worker threads.  Each frame is drawn straight into a free slot of the pool, so a
+ * frame is copied once (llvmpipe's buffer -> slot, inside glFinish) and never again.
+ */
+#include "bhl/render.h"
+
+#include "bhl/bhl.h"
+#include "common/util.h"
+#include "render/gl.h"
+#include "render/hud.h"
+#include "render/image.h"
+#include "render/scene.h"
+
+#include <errno.h>
+#include <malloc.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+/* frame size limits, pixels */
+#define FRAME_MIN 16
+#define FRAME_MAX 8192
+/* defaults */
+#define DEFAULT_WIDTH   1280
+#define DEFAULT_HEIGHT  720
+#define DEFAULT_AA      BHL_AA_MSAA
+#define DEFAULT_SAMPLES 4
+#define DEFAULT_QUEUE   4
+#define DEFAULT_WORKERS 1
+/* glibc malloc: allocations below this come from the heap, not from fresh mappings, and the
+ * heap is not trimmed below this (llvmpipe allocates and frees its tile bins every frame) */
+#define MALLOC_MMAP_THRESHOLD (32 << 20)
+#define MALLOC_TRIM_THRESHOLD (256 << 20)
+
+struct bhl_renderer {
+    const bhl_model *m;
+    bhl_render_opts o;
+    bhl_scene scene;
+    bhl_gl *gl;
+    bhl_hud *hud;
+    bhl_png_pool *pool;
+    bhl_mesh *owned[BHL_SCENE_MESH_SLOTS];      /* meshes we loaded */
+    const bhl_mesh *mesh[BHL_SCENE_MESH_SLOTS]; /* what each slot draws */
+    uint8_t *cur;                               /* the slot being drawn into */
+    int drawn;                                  /* cur holds a finished frame */
+    const uint8_t *last;                        /* the last finished frame (until a draw) */
+    char dir[1024];
+    char err[BHL_ERRLEN];
+    bhl_render_stats st;
+};
+
+bhl_render_opts bhl_render_default_opts(void)
+{
+    bhl_render_opts o;
+    memset(&o, 0, sizeof o);
+    o.width = DEFAULT_WIDTH;
+    o.height = DEFAULT_HEIGHT;
+    o.aa = DEFAULT_AA;
+    o.aa_samples = DEFAULT_SAMPLES;
+    o.hud = 1;
+    o.view = bhl_default_view();
+    o.png = bhl_png_default_opts();
+    o.queue_frames = DEFAULT_QUEUE;
+    o.png_workers = DEFAULT_WORKERS;
+    o.tune_malloc = 1;
+    o.cull = 1;
+    o.mesh_limits = bhl_mesh_default_limits();
+    return o;
+}
+
+/* ---------------------------------------------------------------- create */
+
+static int check_opts(const bhl_render_opts *o, char *err, size_t errlen)
+{
+    const bhl_view *v = &o->view;
+    if (o->width < FRAME_MIN || o->width > FRAME_MAX || o->height < FRAME_MIN ||
+        o->height > FRAME_MAX) {
+        snprintf(err, errlen, "frame size %d x %d: each side must be %d..%d pixels", o->width,
+                 o->height, FRAME_MIN, FRAME_MAX);
+        return -1;
+    }
+    if (o->aa == BHL_AA_MSAA && o->aa_samples != 4) {
+        snprintf(err, errlen, "MSAA: %d samples; llvmpipe has 4", o->aa_samples);
+        return -1;
+    }
+    if (o->aa == BHL_AA_SSAA && (o->aa_samples < 2 || o->aa_samples > 4)) {
+        snprintf(err, errlen, "SSAA: factor %d; must be 2..4", o->aa_samples);
+        return -1;
+    }
+    if (o->aa < BHL_AA_NONE || o->aa > BHL_AA_SSAA) {
+        snprintf(err, errlen, "anti-aliasing method %d unknown", o->aa);
+        return -1;
+    }
+    if (o->queue_frames < 1 || o->queue_frames > 64 || o->png_workers < 1 || o->png_workers > 8) {
+        snprintf(err, errlen, "PNG queue %d frames / %d workers: must be 1..64 / 1..8",
+                 o->queue_frames, o->png_workers);
+        return -1;
+    }
+    if (o->png.level < 0 || o->png.level > 9 || o->png.filter < 0 ||
+        o->png.filter > BHL_PNG_FILTER_ALL || o->png.strategy < 0 ||
+        o->png.strategy > BHL_PNG_STRATEGY_RLE) {
+        snprintf(err, errlen, "PNG level %d, filter %d, strategy %d: out of range", o->png.level,
+                 o->png.filter, o->png.strategy);
+        return -1;
+    }
+    if (!(v->fovy_deg >= 5 && v->fovy_deg <= 120) || !(v->margin >= 0 && v->margin <= 0.5) ||
+        !isfinite(v->azimuth_deg) || !(v->elevation_deg >= -89 && v->elevation_deg <= 89)) {
+        snprintf(err, errlen,
+                 "view: field of view %g deg (5..120), margin %g (0..0.5), elevation %g deg "
+                 "(-89..89)",
+                 v->fovy_deg, v->margin, v->elevation_deg);
+        return -1;
+    }
+    if (v->explicit_eye) {
+        double d[3], n = 0;
+        for (int k = 0; k < 3; k++) {
+            d[k] = v->target[k] - v->eye[k];
+            n += d[k] * d[k];
+            if (!isfinite(v->eye[k]) || !isfinite(v->target[k]) || !isfinite(v->up[k])) n = NAN;
+        }
+        double c[3] = {d[1] * v->up[2] - d[2] * v->up[1], d[2] * v->up[0] - d[0] * v->up[2],
+                       d[0] * v->up[1] - d[1] * v->up[0]};
+        if (!(n > 1e-12) || !(c[0] * c[0] + c[1] * c[1] + c[2] * c[2] > 1e-12 * n)) {
+            snprintf(err, errlen,
+                     "view: eye, target and up must be finite, distinct, and up "
+                     "not along the view direction");
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* load each body's and context mesh's STL once (a file named twice is read once) */
+static int load_meshes(bhl_renderer *r, char *err, size_t errlen)
+{
+    const bhl_mechanism *me = &r->m->mech;
+    const char *file[BHL_SCENE_MESH_SLOTS] = {0};
+    const char *sha[BHL_SCENE_MESH_SLOTS] = {0};
+    for (int b = 0; b < me->n_bodies; b++) {
+        file[bhl_scene_body_slot(b)] = me->bodies[b].mesh;
+        sha[bhl_scene_body_slot(b)] = me->bodies[b].mesh_sha256;
+    }
+    for (int k = 0; k < me->n_context && k < BHL_MAX_STATIC; k++) {
+        file[bhl_scene_context_slot(k)] = me->context[k].mesh;
+        sha[bhl_scene_context_slot(k)] = me->context[k].mesh_sha256;
+    }
+    for (int i = 0; i < BHL_SCENE_MESH_SLOTS; i++) {
+        if (!file[i] || !file[i][0]) continue;
+        for (int j = 0; j < i && !r->mesh[i]; j++)
+            if (file[j] && strcmp(file[j], file[i]) == 0) r->mesh[i] = r->mesh[j];
+        if (r->mesh[i]) continue;
+        char path[1200];
+        if (r->m->mesh_dir[0])
+            snprintf(path, sizeof path, "%s/%s", r->m->mesh_dir, file[i]);
+        else
+            bhl_path_relative_to(r->m->path, file[i], path, sizeof path);
+        r->owned[i] =
+            bhl_mesh_load(path, &r->o.mesh_limits, sha[i][0] ? sha[i] : NULL, err, errlen);
+        if (!r->owned[i]) return -1;
+        r->mesh[i] = r->owned[i];
+    }
+    return 0;
+}
+
+int bhl_renderer_create(const bhl_model *m, const bhl_render_opts *opts, bhl_renderer **out,
+                        char *err, size_t errlen)
+{
+    *out = NULL;
+    bhl_render_opts def = bhl_render_default_opts();
+    const bhl_render_opts *o = opts ? opts : &def;
+    if (check_opts(o, err, errlen)) return BHL_EINVAL;
+    if (o->tune_malloc) {
+        mallopt(M_MMAP_THRESHOLD, MALLOC_MMAP_THRESHOLD);
+        mallopt(M_TRIM_THRESHOLD, MALLOC_TRIM_THRESHOLD);
+    }
+    bhl_renderer *r = calloc(1, sizeof *r);
+    if (!r) {
+        snprintf(err, errlen, "renderer: out of memory");
+        return BHL_ENOMEM;
+    }
+    r->m = m;
+    r->o = *o;
+    r->o.body_meshes = NULL;
+    r->o.context_meshes = NULL;
+    r->o.font = NULL;
+    r->o.title = NULL;
+    int rc = BHL_OK;
+
+    /* meshes: given, or loaded from the machine description's files */
+    if (o->body_meshes) {
+        for (int b = 0; b < m->mech.n_bodies; b++)
+            r->mesh[bhl_scene_body_slot(b)] = o->body_meshes[b];
+        for (int k = 0; o->context_meshes && k < m->mech.n_context && k < BHL_MAX_STATIC; k++)
+            r->mesh[bhl_scene_context_slot(k)] = o->context_meshes[k];
+    } else if (load_meshes(r, err, errlen)) {
+        rc = BHL_EIO;
+        goto fail;
+    }
+
+    /* the scene */
+    int has[BHL_SCENE_MESH_SLOTS];
+    for (int i = 0; i < BHL_SCENE_MESH_SLOTS; i++) has[i] = r->mesh[i] != NULL;
+    if (bhl_scene_init(&r->scene, m, has, &o->view, o->width, o->height, err, errlen)) {
+        rc = BHL_EINVAL;
+        goto fail;
+    }
+    for (int i = 0; i < BHL_SCENE_MESH_SLOTS; i++)
+        if (r->mesh[i])
+            bhl_scene_set_bounds(&r->scene, i, r->mesh[i]->bbox_min, r->mesh[i]->bbox_max);
+
+    /* the GL context and the meshes on it */
+    bhl_gl_opts go = {o->width, o->height, o->aa, o->aa_samples, o->cull};
+    rc = bhl_gl_create(&go, &r->gl, err, errlen);
+    if (rc != BHL_OK) goto fail;
+    for (int i = 0; i < BHL_SCENE_MESH_SLOTS; i++) {
+        if (!r->mesh[i]) continue;
+        rc = bhl_gl_upload(r->gl, i, r->mesh[i], err, errlen);
+        if (rc != BHL_OK) goto fail;
+    }
+
+    /* the HUD */
+    if (o->hud) {
+        bhl_hud_scales sc;
+        bhl_hud_scales_from_model(m, &sc);
+        rc = bhl_hud_create(o->font, o->width, o->height, &sc, o->title ? o->title : m->name,
+                            &r->hud, err, errlen);
+        if (rc != BHL_OK) goto fail;
+    }
+
+    /* the frame slots and the PNG writers */
+    rc = bhl_png_pool_create(o->width, o->height, o->queue_frames, o->png_workers, &o->png,
+                             &r->pool, err, errlen);
+    if (rc != BHL_OK) goto fail;
+    *out = r;
+    return BHL_OK;
+fail:
+    bhl_renderer_destroy(r);
+    return rc;
+}
+
+void bhl_renderer_destroy(bhl_renderer *r)
+{
+    if (!r) return;
+    bhl_png_pool_destroy(r->pool);
+    bhl_hud_destroy(r->hud);
+    bhl_gl_destroy(r->gl);
+    for (int i = 0; i < BHL_SCENE_MESH_SLOTS; i++) bhl_mesh_free(r->owned[i]);
+    free(r);
+}
+
+/* ---------------------------------------------------------------- frames */
+
+int bhl_renderer_draw(bhl_renderer *r, const bhl_pose *poses, const bhl_hud_values *hud)
+{
+    double t0 = bhl_now();
+    if (bhl_scene_update(&r->scene, r->m, poses)) {
+        snprintf(r->err, sizeof r->err, "draw: a body pose is not finite");
+        return BHL_EINVAL;
+    }
+    if (!r->cur) {
+        r->cur = bhl_png_pool_acquire(r->pool, &r->st.wait);
+        t0 = bhl_now();
+    }
+    r->drawn = 0;
+    r->last = NULL;
+    int rc = bhl_gl_draw(r->gl, &r->scene, r->cur, r->err, sizeof r->err);
+    if (rc != BHL_OK) return rc;
+    double t1 = bhl_now();
+    if (hud && r->hud) bhl_hud_draw(r->hud, r->cur, 4 * r->o.width, hud);
+    double t2 = bhl_now();
+    r->drawn = 1;
+    r->last = r->cur;
+    r->st.frames_drawn++;
+    r->st.draw += t1 - t0;
+    r->st.hud += t2 - t1;
+    return BHL_OK;
+}
+
+bhl_frame bhl_renderer_frame(const bhl_renderer *r)
+{
+    bhl_frame f = {r->last, r->o.width, r->o.height, 4 * r->o.width, 4, 0};
+    return f;
+}
+
+int bhl_renderer_output(bhl_renderer *r, const char *dir)
+{
+    if (strlen(dir) + 32 > sizeof r->dir) {
+        snprintf(r->err, sizeof r->err, "%s: output directory name too long", dir);
+        return BHL_EINVAL;
+    }
+    if (bhl_mkdirs(dir)) {
+        snprintf(r->err, sizeof r->err, "%s: cannot create the output directory: %s", dir,
+                 strerror(errno));
+        return BHL_EIO;
+    }
+    /* a probe file: a directory we cannot write is reported now, not at the first frame */
+    char probe[1100];
+    snprintf(probe, sizeof probe, "%s/.bhl-probe.%ld", dir, (long)getpid());
+    FILE *f = fopen(probe, "wb");
+    if (!f) {
+        snprintf(r->err, sizeof r->err, "%s: cannot write in the output directory: %s", dir,
+                 strerror(errno));
+        return BHL_EIO;
+    }
+    fclose(f);
+    unlink(probe);
+    snprintf(r->dir, sizeof r->dir, "%s", dir);
+    return BHL_OK;
+}
+
+int bhl_renderer_write(bhl_renderer *r, long index)
+{
+    if (!r->dir[0] || !r->drawn || index < 0) {
+        snprintf(r->err, sizeof r->err, "write: %s",
+                 !r->dir[0]  ? "no output directory"
+                 : !r->drawn ? "no frame drawn"
+                             : "negative frame index");
+        return BHL_EINVAL;
+    }
+    char path[1100];
+    bhl_frame_path(r->dir, index, path, sizeof path);
+    int rc = bhl_png_pool_submit(r->pool, r->cur, path);
+    /* the slot now belongs to the writers (or went back to the free list on error) */
+    r->cur = NULL;
+    r->drawn = 0;
+    if (rc != BHL_OK) {
+        snprintf(r->err, sizeof r->err, "%s", bhl_png_pool_error(r->pool));
+        return rc;
+    }
+    r->st.frames_written++;
+    return BHL_OK;
+}
+
+int bhl_renderer_finish(bhl_renderer *r)
+{
+    int rc = bhl_png_pool_finish(r->pool);
+    if (rc != BHL_OK) snprintf(r->err, sizeof r->err, "%s", bhl_png_pool_error(r->pool));
+    return rc;
+}
+
+const char *bhl_renderer_error(const bhl_renderer *r)
+{
+    return r->err;
+}
+
+void bhl_renderer_stats(const bhl_renderer *r, bhl_render_stats *s)
+{
+    *s = r->st;
+    long written = 0;
+    bhl_png_pool_times(r->pool, &s->encode, &s->write, &written);
+    s->frames_written = written;
+}

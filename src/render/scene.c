@@ -1,0 +1,562 @@
+/* scene.c: model + poses -> instances, camera, lights, ground (no GL here) */
+#include "render/scene.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+/* the default view: three-quarter side view from the machine's left (+z), a little from the
+ * front, slightly above the arm pivot */
+#define VIEW_AZIMUTH_DEG   32.0
+#define VIEW_ELEVATION_DEG 14.0
+#define VIEW_FOVY_DEG      30.0
+#define VIEW_MARGIN        0.05
+/* automatic framing: passes of "centre the projected envelope, back off until it fits" */
+#define FRAME_PASSES 4
+/* clip planes: the near plane at a fraction of the closest envelope point, at least this */
+#define CLIP_NEAR_MIN_M    0.05
+#define CLIP_NEAR_FRACTION 0.5
+
+/* lights ride with the camera so that any view is lit alike: the key light above and to the
+ * left of the camera, the fill low on the right; a sky/ground hemisphere for the ambient */
+#define KEY_AZIMUTH_OFFSET_DEG  (-50.0)
+#define KEY_ELEVATION_DEG       45.0
+#define KEY_INTENSITY           2.4f
+#define FILL_AZIMUTH_OFFSET_DEG 75.0
+#define FILL_ELEVATION_DEG      10.0
+#define FILL_INTENSITY          0.55f
+#define AMBIENT_SKY             0.30f
+#define AMBIENT_GROUND          0.12f
+
+/* the ground: a square around the envelope, a grid of minor lines every GRID_SPACING_M with a
+ * major line every GRID_MAJOR_EVERY, fading out with distance from the target */
+#define GROUND_HALF_EXTENT_M 60.0
+#define GRID_SPACING_M       0.5
+#define GRID_MAJOR_EVERY     2
+#define GRID_LINE_PX         1.0
+#define GRID_FADE_NEAR_M     5.0
+#define GRID_FADE_FAR_M      14.0
+/* the plane fades into the horizon colour between these fractions of its half extent */
+#define FOG_NEAR_FRACTION 0.45
+#define FOG_FAR_FRACTION  0.95
+
+/* shadows: cast when the key light is at least this high; the ground keeps this much light */
+#define SHADOW_MIN_SIN_ELEVATION 0.17
+#define SHADOW_KEEP              0.55f
+/* padding of the screen rectangle around the projected bounds, pixels (anti-aliasing
+ * footprint and rounding) */
+#define RECT_PAD_PX 3
+
+/* colours as sRGB triples: concrete-grey ground, darker grid, a pale sky gradient */
+static const double GROUND_SRGB[3] = {0.62, 0.61, 0.58};
+static const double GRID_MINOR_SRGB[3] = {0.53, 0.52, 0.50};
+static const double GRID_MAJOR_SRGB[3] = {0.42, 0.41, 0.40};
+static const double SKY_TOP_SRGB[3] = {0.50, 0.64, 0.82};
+static const double SKY_HORIZON_SRGB[3] = {0.86, 0.89, 0.92};
+static const double KEY_TINT[3] = {1.00, 0.96, 0.90};  /* warm */
+static const double FILL_TINT[3] = {0.85, 0.92, 1.00}; /* cool */
+
+#define DEG (M_PI / 180.0)
+
+/* ---------------------------------------------------------------- small vector algebra */
+
+static void v3_sub(const double a[3], const double b[3], double o[3])
+{
+    for (int i = 0; i < 3; i++) o[i] = a[i] - b[i];
+}
+
+static double v3_dot(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static void v3_cross(const double a[3], const double b[3], double o[3])
+{
+    double t[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+    memcpy(o, t, sizeof t);
+}
+
+static int v3_normalize(double a[3])
+{
+    double n = sqrt(v3_dot(a, a));
+    if (!(n > 0) || !isfinite(n)) return -1;
+    for (int i = 0; i < 3; i++) a[i] /= n;
+    return 0;
+}
+
+/* unit vector of an azimuth (from +z toward +x) and an elevation (above the x-z plane) */
+static void v3_from_angles(double az, double el, double o[3])
+{
+    o[0] = sin(az) * cos(el);
+    o[1] = sin(el);
+    o[2] = cos(az) * cos(el);
+}
+
+void bhl_mat4_identity(double m[16])
+{
+    memset(m, 0, 16 * sizeof m[0]);
+    m[0] = m[5] = m[10] = m[15] = 1.0;
+}
+
+void bhl_mat4_mul(const double a[16], const double b[16], double out[16])
+{
+    double t[16];
+    for (int c = 0; c < 4; c++)
+        for (int r = 0; r < 4; r++) {
+            double s = 0;
+            for (int k = 0; k < 4; k++) s += a[k * 4 + r] * b[c * 4 + k];
+            t[c * 4 + r] = s;
+        }
+    memcpy(out, t, sizeof t);
+}
+
+void bhl_mat4_apply(const double m[16], const double p[4], double out[4])
+{
+    double t[4];
+    for (int r = 0; r < 4; r++)
+        t[r] = m[r] * p[0] + m[4 + r] * p[1] + m[8 + r] * p[2] + m[12 + r] * p[3];
+    memcpy(out, t, sizeof t);
+}
+
+float bhl_srgb_to_linear(double c)
+{
+    if (c <= 0.04045) return (float)(c / 12.92);
+    return (float)pow((c + 0.055) / 1.055, 2.4);
+}
+
+static void srgb3(const double in[3], float out[3])
+{
+    for (int i = 0; i < 3; i++) out[i] = bhl_srgb_to_linear(in[i]);
+}
+
+/* ---------------------------------------------------------------- transforms */
+
+void bhl_scene_body_transform(const bhl_pose *p, double z, int reflected, double out[16])
+{
+    /* world = translate(x, y, +-z) . rotZ(angle) [. scale(1, 1, -1) for the reflection] */
+    double c = cos(p->angle), s = sin(p->angle);
+    bhl_mat4_identity(out);
+    out[0] = c;
+    out[1] = s;
+    out[4] = -s;
+    out[5] = c;
+    out[10] = reflected ? -1.0 : 1.0;
+    out[12] = p->x;
+    out[13] = p->y;
+    out[14] = reflected ? -z : z;
+}
+
+/* inverse transpose of the upper 3x3 (cofactor matrix / determinant) */
+static void normal_matrix(const double m[16], double n[9])
+{
+    double a[3][3];
+    for (int c = 0; c < 3; c++)
+        for (int r = 0; r < 3; r++) a[r][c] = m[c * 4 + r];
+    double cof[3][3];
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++) {
+            int r1 = (r + 1) % 3, r2 = (r + 2) % 3, c1 = (c + 1) % 3, c2 = (c + 2) % 3;
+            cof[r][c] = a[r1][c1] * a[r2][c2] - a[r1][c2] * a[r2][c1];
+        }
+    double det = a[0][0] * cof[0][0] + a[0][1] * cof[0][1] + a[0][2] * cof[0][2];
+    if (det == 0) det = 1;
+    /* (A^-1)^T = cof / det */
+    for (int c = 0; c < 3; c++)
+        for (int r = 0; r < 3; r++) n[c * 3 + r] = cof[r][c] / det;
+}
+
+static void set_transform(bhl_instance *in, const double m[16])
+{
+    memcpy(in->model, m, sizeof in->model);
+    normal_matrix(m, in->normal);
+}
+
+/* ---------------------------------------------------------------- camera */
+
+void bhl_camera_view_matrix(const bhl_camera *c, double out[16])
+{
+    double f[3], s[3], u[3];
+    v3_sub(c->target, c->eye, f);
+    v3_normalize(f);
+    v3_cross(f, c->up, s);
+    v3_normalize(s);
+    v3_cross(s, f, u);
+    bhl_mat4_identity(out);
+    for (int i = 0; i < 3; i++) {
+        out[i * 4 + 0] = s[i];
+        out[i * 4 + 1] = u[i];
+        out[i * 4 + 2] = -f[i];
+    }
+    out[12] = -v3_dot(s, c->eye);
+    out[13] = -v3_dot(u, c->eye);
+    out[14] = v3_dot(f, c->eye);
+}
+
+void bhl_camera_proj_matrix(const bhl_camera *c, double out[16])
+{
+    double t = 1.0 / tan(c->fovy / 2.0);
+    double n = c->znear, f = c->zfar;
+    memset(out, 0, 16 * sizeof out[0]);
+    out[0] = t / c->aspect;
+    out[5] = t;
+    out[10] = (f + n) / (n - f);
+    out[11] = -1.0;
+    out[14] = 2.0 * f * n / (n - f);
+}
+
+/* camera basis for a unit eye direction d (target -> eye): right s, up u */
+static void camera_basis(const double d[3], const double up[3], double s[3], double u[3])
+{
+    double f[3] = {-d[0], -d[1], -d[2]};
+    v3_cross(f, up, s);
+    if (v3_normalize(s)) {
+        /* looking straight along up: any horizontal right vector */
+        s[0] = 1, s[1] = 0, s[2] = 0;
+    }
+    v3_cross(s, f, u);
+}
+
+void bhl_camera_from_view(const bhl_view *v, const double box_min[3], const double box_max[3],
+                          double aspect, bhl_camera *cam)
+{
+    memset(cam, 0, sizeof *cam);
+    cam->fovy = v->fovy_deg * DEG;
+    cam->aspect = aspect;
+    double corners[8][3];
+    for (int i = 0; i < 8; i++)
+        for (int k = 0; k < 3; k++) corners[i][k] = (i >> k) & 1 ? box_max[k] : box_min[k];
+
+    if (v->explicit_eye) {
+        memcpy(cam->eye, v->eye, sizeof cam->eye);
+        memcpy(cam->target, v->target, sizeof cam->target);
+        memcpy(cam->up, v->up, sizeof cam->up);
+    } else {
+        /* look from the view's direction at the envelope's centre, then alternately shift the
+         * target so the projected envelope is centred and back off until every corner lies
+         * inside the frame less the margin */
+        double d[3], s[3], u[3], up[3] = {0, 1, 0};
+        v3_from_angles(v->azimuth_deg * DEG, v->elevation_deg * DEG, d);
+        camera_basis(d, up, s, u);
+        double ty = tan(cam->fovy / 2.0), tx = ty * aspect, m = 1.0 - v->margin;
+        double target[3];
+        for (int k = 0; k < 3; k++) target[k] = 0.5 * (box_min[k] + box_max[k]);
+        double dist = 0;
+        for (int pass = 0; pass < FRAME_PASSES; pass++) {
+            /* distance at which every corner fits */
+            dist = 0;
+            for (int i = 0; i < 8; i++) {
+                double r[3];
+                v3_sub(corners[i], target, r);
+                double along = v3_dot(r, d);
+                double need_x = along + fabs(v3_dot(r, s)) / (m * tx);
+                double need_y = along + fabs(v3_dot(r, u)) / (m * ty);
+                if (need_x > dist) dist = need_x;
+                if (need_y > dist) dist = need_y;
+            }
+            /* projected extent of the corners at that distance -> recentre */
+            double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+            for (int i = 0; i < 8; i++) {
+                double r[3];
+                v3_sub(corners[i], target, r);
+                double depth = dist - v3_dot(r, d);
+                double x = v3_dot(r, s) / (depth * tx), y = v3_dot(r, u) / (depth * ty);
+                if (x < lo[0]) lo[0] = x;
+                if (x > hi[0]) hi[0] = x;
+                if (y < lo[1]) lo[1] = y;
+                if (y > hi[1]) hi[1] = y;
+            }
+            double cx = 0.5 * (lo[0] + hi[0]) * dist * tx, cy = 0.5 * (lo[1] + hi[1]) * dist * ty;
+            for (int k = 0; k < 3; k++) target[k] += cx * s[k] + cy * u[k];
+        }
+        /* the final distance for the final target */
+        dist = 0;
+        for (int i = 0; i < 8; i++) {
+            double r[3];
+            v3_sub(corners[i], target, r);
+            double along = v3_dot(r, d);
+            double need_x = along + fabs(v3_dot(r, s)) / (m * tx);
+            double need_y = along + fabs(v3_dot(r, u)) / (m * ty);
+            if (need_x > dist) dist = need_x;
+            if (need_y > dist) dist = need_y;
+        }
+        for (int k = 0; k < 3; k++) {
+            cam->target[k] = target[k];
+            cam->eye[k] = target[k] + dist * d[k];
+            cam->up[k] = up[k];
+        }
+    }
+    /* clip planes around the envelope; the far plane takes in the whole ground */
+    double f[3];
+    v3_sub(cam->target, cam->eye, f);
+    double dist = sqrt(v3_dot(f, f));
+    v3_normalize(f);
+    double nearest = INFINITY;
+    for (int i = 0; i < 8; i++) {
+        double r[3];
+        v3_sub(corners[i], cam->eye, r);
+        double z = v3_dot(r, f);
+        if (z < nearest) nearest = z;
+    }
+    cam->znear = nearest * CLIP_NEAR_FRACTION;
+    if (!(cam->znear > CLIP_NEAR_MIN_M)) cam->znear = CLIP_NEAR_MIN_M;
+    cam->zfar = dist + 2.0 * GROUND_HALF_EXTENT_M;
+}
+
+/* ---------------------------------------------------------------- scene */
+
+int bhl_scene_part_material(const bhl_model *m, const char *name)
+{
+    const bhl_render_def *rd = &m->render;
+    for (int i = 0; i < rd->n_parts; i++)
+        if (strcmp(rd->part_name[i], name) == 0) return rd->part_material[i];
+    return rd->default_material;
+}
+
+static void lights_for_camera(bhl_scene *s)
+{
+    /* the camera's azimuth about the vertical, from +z toward +x */
+    double d[3];
+    v3_sub(s->cam.eye, s->cam.target, d);
+    double az = atan2(d[0], d[2]);
+    double key[3], fill[3];
+    v3_from_angles(az + KEY_AZIMUTH_OFFSET_DEG * DEG, KEY_ELEVATION_DEG * DEG, key);
+    v3_from_angles(az + FILL_AZIMUTH_OFFSET_DEG * DEG, FILL_ELEVATION_DEG * DEG, fill);
+    for (int i = 0; i < 3; i++) {
+        s->key.dir[i] = (float)key[i];
+        s->key.color[i] = KEY_INTENSITY * (float)KEY_TINT[i];
+        s->fill.dir[i] = (float)fill[i];
+        s->fill.color[i] = FILL_INTENSITY * (float)FILL_TINT[i];
+    }
+    float sky[3], horizon[3];
+    srgb3(SKY_TOP_SRGB, sky);
+    srgb3(SKY_HORIZON_SRGB, horizon);
+    for (int i = 0; i < 3; i++) {
+        s->ambient_sky[i] = AMBIENT_SKY * horizon[i];
+        s->ambient_ground[i] = AMBIENT_GROUND;
+        s->sky_top[i] = sky[i];
+        s->sky_horizon[i] = horizon[i];
+    }
+}
+
+static int add_instance(bhl_scene *s, int slot, int material, int body, double z, int mirrored,
+                        const bhl_pose *p)
+{
+    int need = mirrored ? 2 : 1;
+    if (s->n_inst + need > BHL_SCENE_MAX_INST) return -1;
+    for (int k = 0; k < need; k++) {
+        bhl_instance *in = &s->inst[s->n_inst++];
+        memset(in, 0, sizeof *in);
+        in->mesh = slot;
+        in->material = material;
+        in->body = body;
+        in->reflected = k;
+        double t[16];
+        bhl_scene_body_transform(p, z, k, t);
+        set_transform(in, t);
+    }
+    return 0;
+}
+
+int bhl_scene_add_context(bhl_scene *s, int mesh_slot, int material, double x, double y, double z,
+                          double angle, int mirrored)
+{
+    if (mesh_slot < 0 || mesh_slot >= BHL_SCENE_MESH_SLOTS) return -1;
+    if (material < 0 || material >= s->n_materials) return -1;
+    bhl_pose p = {x, y, angle};
+    return add_instance(s, mesh_slot, material, -1, z, mirrored, &p);
+}
+
+int bhl_scene_init(bhl_scene *s, const bhl_model *m, const int *has_mesh, const bhl_view *view,
+                   int width, int height, char *err, size_t errlen)
+{
+    memset(s, 0, sizeof *s);
+    const bhl_render_def *rd = &m->render;
+    if (!rd->present || rd->n_materials < 1) {
+        snprintf(err, errlen, "%s: render: missing (materials, ground and view envelope)",
+                 m->path[0] ? m->path : m->name);
+        return -1;
+    }
+    if (width < 1 || height < 1) {
+        snprintf(err, errlen, "frame size %d x %d: must be positive", width, height);
+        return -1;
+    }
+    s->width = width;
+    s->height = height;
+
+    /* materials in linear light */
+    s->n_materials = rd->n_materials;
+    for (int i = 0; i < rd->n_materials; i++) {
+        const bhl_material *mt = &rd->materials[i];
+        srgb3(mt->color, s->materials[i].diffuse);
+        s->materials[i].specular = (float)mt->specular;
+        s->materials[i].shininess = (float)mt->shininess;
+    }
+
+    /* one instance per body mesh at the model's initial pose (two for a mirrored pair) */
+    for (int b = 0; b < m->mech.n_bodies; b++) {
+        const bhl_body *bd = &m->mech.bodies[b];
+        s->body_material[b] = bhl_scene_part_material(m, bd->name);
+        int slot = bhl_scene_body_slot(b);
+        if (has_mesh && !has_mesh[slot]) continue;
+        bhl_pose p = {bd->cog[0], bd->cog[1], bd->angle};
+        if (add_instance(s, slot, s->body_material[b], b, bd->z_offset, bd->mirrored, &p)) {
+            snprintf(err, errlen, "scene: more than %d instances", BHL_SCENE_MAX_INST);
+            return -1;
+        }
+    }
+    /* the static context meshes where the machine description puts them */
+    for (int k = 0; k < m->mech.n_context && k < BHL_MAX_STATIC; k++) {
+        const bhl_static_mesh *c = &m->mech.context[k];
+        int slot = bhl_scene_context_slot(k);
+        if (has_mesh && !has_mesh[slot]) continue;
+        if (bhl_scene_add_context(s, slot, bhl_scene_part_material(m, c->name), c->pos[0],
+                                  c->pos[1], c->pos[2], c->angle, c->mirrored)) {
+            snprintf(err, errlen, "scene: more than %d instances", BHL_SCENE_MAX_INST);
+            return -1;
+        }
+    }
+
+    /* the camera frames the working envelope */
+    bhl_camera_from_view(view, rd->view_min, rd->view_max, (double)width / height, &s->cam);
+    bhl_camera_view_matrix(&s->cam, s->view);
+    bhl_camera_proj_matrix(&s->cam, s->proj);
+    bhl_mat4_mul(s->proj, s->view, s->viewproj);
+    lights_for_camera(s);
+
+    /* the ground under the envelope */
+    bhl_ground *g = &s->ground;
+    g->y = rd->ground_y;
+    g->center[0] = s->cam.target[0];
+    g->center[1] = s->cam.target[2];
+    g->half_extent = GROUND_HALF_EXTENT_M;
+    g->spacing = GRID_SPACING_M;
+    g->major_every = GRID_MAJOR_EVERY;
+    g->line_width = GRID_LINE_PX;
+    g->fade_near = GRID_FADE_NEAR_M;
+    g->fade_far = GRID_FADE_FAR_M;
+    g->fog_near = FOG_NEAR_FRACTION * g->half_extent;
+    g->fog_far = FOG_FAR_FRACTION * g->half_extent;
+    srgb3(GROUND_SRGB, g->color);
+    srgb3(GRID_MINOR_SRGB, g->minor_color);
+    srgb3(GRID_MAJOR_SRGB, g->major_color);
+
+    /* the key light's hard shadow on the ground */
+    bhl_shadow *sh = &s->shadow;
+    memcpy(sh->dir, s->key.dir, sizeof sh->dir);
+    sh->enabled = s->key.dir[1] >= SHADOW_MIN_SIN_ELEVATION;
+    sh->keep = SHADOW_KEEP;
+    return 0;
+}
+
+void bhl_scene_set_bounds(bhl_scene *s, int slot, const double min[3], const double max[3])
+{
+    if (slot < 0 || slot >= BHL_SCENE_MESH_SLOTS) return;
+    memcpy(s->bounds_min[slot], min, sizeof s->bounds_min[slot]);
+    memcpy(s->bounds_max[slot], max, sizeof s->bounds_max[slot]);
+    s->has_bounds[slot] = 1;
+}
+
+void bhl_scene_shadow_point(const bhl_scene *s, const double p[3], double out[3])
+{
+    double g = s->ground.y, y = p[1] > g ? p[1] : g, h = y - g;
+    const float *l = s->shadow.dir;
+    out[0] = p[0] - l[0] * h / l[1];
+    out[1] = g;
+    out[2] = p[2] - l[2] * h / l[1];
+}
+
+/* grow a rectangle (pixel coordinates, y down) by a projected point; 0, or -1 behind the
+ * camera */
+static int rect_add(const bhl_scene *s, const double p[3], double lo[2], double hi[2])
+{
+    double h[4] = {p[0], p[1], p[2], 1.0}, c[4];
+    bhl_mat4_apply(s->viewproj, h, c);
+    if (!(c[3] > s->cam.znear * 0.5)) return -1;
+    double x = (c[0] / c[3] + 1.0) * 0.5 * s->width, y = (c[1] / c[3] + 1.0) * 0.5 * s->height;
+    if (x < lo[0]) lo[0] = x;
+    if (x > hi[0]) hi[0] = x;
+    if (y < lo[1]) lo[1] = y;
+    if (y > hi[1]) hi[1] = y;
+    return 0;
+}
+
+void bhl_scene_screen_rect(const bhl_scene *s, int rect[4])
+{
+    double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    int full = 0;
+    for (int i = 0; i < s->n_inst && !full; i++) {
+        const bhl_instance *in = &s->inst[i];
+        if (!s->has_bounds[in->mesh]) {
+            full = 1;
+            break;
+        }
+        for (int k = 0; k < 8 && !full; k++) {
+            double c[4] = {k & 1 ? s->bounds_max[in->mesh][0] : s->bounds_min[in->mesh][0],
+                           k & 2 ? s->bounds_max[in->mesh][1] : s->bounds_min[in->mesh][1],
+                           k & 4 ? s->bounds_max[in->mesh][2] : s->bounds_min[in->mesh][2], 1.0};
+            double w[4];
+            bhl_mat4_apply(in->model, c, w);
+            if (rect_add(s, w, lo, hi)) full = 1;
+            if (s->shadow.enabled && !full) {
+                double sp[3];
+                bhl_scene_shadow_point(s, w, sp);
+                if (rect_add(s, sp, lo, hi)) full = 1;
+            }
+        }
+    }
+    if (full) {
+        rect[0] = rect[1] = 0;
+        rect[2] = s->width;
+        rect[3] = s->height;
+        return;
+    }
+    if (s->n_inst == 0 || !(hi[0] >= lo[0])) {
+        rect[0] = rect[1] = rect[2] = rect[3] = 0;
+        return;
+    }
+    double x0 = floor(lo[0]) - RECT_PAD_PX, y0 = floor(lo[1]) - RECT_PAD_PX;
+    double x1 = ceil(hi[0]) + RECT_PAD_PX, y1 = ceil(hi[1]) + RECT_PAD_PX;
+    rect[0] = x0 < 0 ? 0 : x0 > s->width ? s->width : (int)x0;
+    rect[1] = y0 < 0 ? 0 : y0 > s->height ? s->height : (int)y0;
+    rect[2] = x1 < 0 ? 0 : x1 > s->width ? s->width : (int)x1;
+    rect[3] = y1 < 0 ? 0 : y1 > s->height ? s->height : (int)y1;
+}
+
+int bhl_scene_update(bhl_scene *s, const bhl_model *m, const bhl_pose *poses)
+{
+    for (int b = 0; b < m->mech.n_bodies; b++)
+        if (!isfinite(poses[b].x) || !isfinite(poses[b].y) || !isfinite(poses[b].angle)) return -1;
+    for (int i = 0; i < s->n_inst; i++) {
+        bhl_instance *in = &s->inst[i];
+        if (in->body < 0) continue;
+        double t[16];
+        bhl_scene_body_transform(&poses[in->body], m->mech.bodies[in->body].z_offset, in->reflected,
+                                 t);
+        set_transform(in, t);
+    }
+    return 0;
+}
+
+int bhl_scene_project(const bhl_scene *s, const double p[3], double px[2], double *depth)
+{
+    double h[4] = {p[0], p[1], p[2], 1.0}, c[4];
+    bhl_mat4_apply(s->viewproj, h, c);
+    if (!(c[3] > 0)) return -1;
+    double x = c[0] / c[3], y = c[1] / c[3];
+    px[0] = (x + 1.0) * 0.5 * s->width;
+    px[1] = (1.0 - y) * 0.5 * s->height;
+    if (depth) *depth = c[2] / c[3];
+    return 0;
+}
+
+bhl_view bhl_default_view(void)
+{
+    bhl_view v;
+    memset(&v, 0, sizeof v);
+    v.azimuth_deg = VIEW_AZIMUTH_DEG;
+    v.elevation_deg = VIEW_ELEVATION_DEG;
+    v.fovy_deg = VIEW_FOVY_DEG;
+    v.margin = VIEW_MARGIN;
+    v.up[1] = 1.0;
+    return v;
+}

@@ -1,0 +1,154 @@
+/* video.c: a frames directory -> H.264 MP4 through an ffmpeg subprocess (posix_spawn, no
+ * shell).  The video is written under a temporary name and renamed into place; ffmpeg's
+ * messages go to DIR/video.log (removed when empty). */
+#include "bhl/bhl.h"
+#include "bhl/render.h"
+#include "common/util.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+extern char **environ;
+
+/* x264 settings: visually transparent for rendered frames at a sane size; browsers need
+ * yuv420p and the index (moov atom) in front */
+#define VIDEO_CRF     20
+#define VIDEO_PRESET  "medium"
+#define VIDEO_NAME    "video.mp4"
+#define VIDEO_LOG     "video.log"
+#define FRAME_PATTERN "frame_%06d.png"
+
+bhl_video_opts bhl_video_default_opts(void)
+{
+    bhl_video_opts o = {30.0, VIDEO_CRF, VIDEO_PRESET, NULL, NULL};
+    return o;
+}
+
+void bhl_frame_path(const char *dir, long index, char *out, size_t n)
+{
+    snprintf(out, n, "%s/frame_%06ld.png", dir, index);
+}
+
+/* the last non-empty line of a small log file, for the error message */
+static void last_line(const char *path, char *out, size_t n)
+{
+    out[0] = '\0';
+    FILE *f = fopen(path, "rb");
+    if (!f) return;
+    char line[512];
+    while (fgets(line, sizeof line, f)) {
+        line[strcspn(line, "\r\n")] = '\0';
+        if (line[0]) snprintf(out, n, "%s", line);
+    }
+    fclose(f);
+}
+
+int bhl_video_encode(const char *dir, const bhl_video_opts *o, char *err, size_t errlen)
+{
+    bhl_video_opts def = bhl_video_default_opts();
+    if (!o) o = &def;
+    if (!(o->fps > 0 && o->fps <= 1000) || o->crf < 0 || o->crf > 51 || !o->preset) {
+        snprintf(err, errlen, "video: bad options (fps %g, crf %d)", o->fps, o->crf);
+        return BHL_EINVAL;
+    }
+    /* ffmpeg's image-sequence pattern would read a '%' in the directory */
+    if (strchr(dir, '%')) {
+        snprintf(err, errlen, "%s: a '%%' in the directory name cannot be used with ffmpeg", dir);
+        return BHL_EINVAL;
+    }
+    char first[1100], pattern[1100], out[1100], tmp[1200], log[1100];
+    bhl_frame_path(dir, 0, first, sizeof first);
+    struct stat st;
+    if (stat(first, &st) != 0) {
+        snprintf(err, errlen, "%s: no frames to encode (%s: %s)", dir, first, strerror(errno));
+        return BHL_EINVAL;
+    }
+    snprintf(pattern, sizeof pattern, "%s/%s", dir, FRAME_PATTERN);
+    snprintf(out, sizeof out, "%s/%s", dir, o->out_name ? o->out_name : VIDEO_NAME);
+    snprintf(tmp, sizeof tmp, "%s.tmp%ld", out, (long)getpid());
+    snprintf(log, sizeof log, "%s/" VIDEO_LOG, dir);
+    char fps[32], crf[16];
+    snprintf(fps, sizeof fps, "%.6g", o->fps);
+    snprintf(crf, sizeof crf, "%d", o->crf);
+    const char *prog = o->ffmpeg ? o->ffmpeg : "ffmpeg";
+
+    /* odd sizes are padded to even ones (yuv420p halves the chroma) */
+    char *argv[] = {(char *)prog,
+                    "-hide_banner",
+                    "-nostdin",
+                    "-loglevel",
+                    "error",
+                    "-y",
+                    "-framerate",
+                    fps,
+                    "-start_number",
+                    "0",
+                    "-i",
+                    pattern,
+                    "-vf",
+                    "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+                    "-c:v",
+                    "libx264",
+                    "-preset",
+                    (char *)o->preset,
+                    "-crf",
+                    crf,
+                    "-pix_fmt",
+                    "yuv420p",
+                    "-movflags",
+                    "+faststart",
+                    "-f",
+                    "mp4",
+                    tmp,
+                    NULL};
+
+    /* stdin and stdout from/to /dev/null, stderr to the log */
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 2, log, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    pid_t pid;
+    int rc = strchr(prog, '/') ? posix_spawn(&pid, prog, &fa, NULL, argv, environ)
+                               : posix_spawnp(&pid, prog, &fa, NULL, argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc != 0) {
+        unlink(log);
+        snprintf(err, errlen, "%s: cannot run: %s (install ffmpeg, or render without video)", prog,
+                 strerror(rc));
+        return BHL_EUNAVAIL;
+    }
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0) {
+        if (errno != EINTR) {
+            snprintf(err, errlen, "%s: lost the ffmpeg process: %s", prog, strerror(errno));
+            unlink(tmp);
+            return BHL_EIO;
+        }
+    }
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        char msg[300];
+        last_line(log, msg, sizeof msg);
+        unlink(tmp);
+        if (WIFSIGNALED(status))
+            snprintf(err, errlen, "%s: killed by signal %d (log: %s)", prog, WTERMSIG(status), log);
+        else
+            snprintf(err, errlen, "%s failed (exit %d): %s (log: %s)", prog, WEXITSTATUS(status),
+                     msg[0] ? msg : "no message", log);
+        return BHL_EIO;
+    }
+    if (rename(tmp, out) != 0) {
+        snprintf(err, errlen, "%s: cannot rename into place: %s", out, strerror(errno));
+        unlink(tmp);
+        return BHL_EIO;
+    }
+    if (stat(log, &st) == 0 && st.st_size == 0) unlink(log);
+    return BHL_OK;
+}
