@@ -61,6 +61,9 @@ typedef struct bhl_line {
     double re_laminar;   /* Re_L, end of the laminar regime, - */
     double re_turbulent; /* Re_T, start of the turbulent (Haaland) regime, - */
     double shape_factor; /* K_s, laminar friction f = K_s / Re (64 for round tubes), - */
+    /* derived at load (bhl_line_init) */
+    double haaland_c;    /* (r / (3.7 D))^1.11, - */
+    double f_turbulent;  /* friction factor at Re_T, - */
 } bhl_line;
 
 /* diesel engine with full-throttle torque table, low-idle saturation, eq. 2.1-2.2 */
