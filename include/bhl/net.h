@@ -1,0 +1,219 @@
+/* net.h: what a front end needs to drive a bhlsim server over UDP (docs/protocol.md).
+ *
+ * Two datagrams, both fixed little-endian layouts encoded byte by byte (never a struct copy),
+ * each starting with a 4-byte magic and a 16-bit version and ending with a CRC-32 (zlib's)
+ * of every byte before it:
+ *  - input (client -> server, 56 bytes): lever positions, throttle, buttons, a sequence number
+ *    and the client's clock;
+ *  - state (server -> client, 72-byte header + blocks whose counts the header carries, 996
+ *    bytes for the HMK 102B, at most 1412 bytes: under a 1472-byte UDP payload).
+ * The decoders are pure functions over byte buffers: any bytes in, a verdict out.
+ *
+ * Also here: the lever -> spool mapping of the machine description's "operator" block and
+ * its inverse, and a small client (send input, receive state) for bhlsim drive/joystick.
+ */
+#ifndef BHL_NET_H
+#define BHL_NET_H
+
+#include "bhl/bhl.h"
+#include "bhl/model.h"
+#include "bhl/sim.h"
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* ---------------------------------------------------------------- protocol constants */
+
+#define BHL_NET_VERSION 1    /* protocol version of both datagrams */
+#define BHL_NET_PORT    7770 /* default server port */
+#define BHL_NET_MTU     1472 /* UDP payload of a 1500-byte Ethernet MTU over IPv4 */
+
+#define BHL_NET_INPUT_SIZE   56 /* bytes of an input datagram */
+#define BHL_NET_STATE_HEADER 72 /* bytes of a state datagram's header */
+
+/* limits of the counts a state datagram may carry */
+#define BHL_NET_MAX_BODIES 16
+#define BHL_NET_MAX_PINS   24
+#define BHL_NET_MAX_NODES  32
+#define BHL_NET_CYLINDERS  2 /* lift, bucket (exactly two in version 1) */
+
+/* buttons of an input datagram */
+enum {
+    BHL_BTN_PAUSE = 1u << 0,            /* level: held set = simulation paused */
+    BHL_BTN_RESET = 1u << 1,            /* rising edge: back to the initial pose */
+    BHL_BTN_RESET_CHECKPOINT = 1u << 2, /* rising edge: back to the last checkpoint (reserved:
+                                           accepted, not acted on in version 1) */
+    BHL_BTN_MASK = 0x7u                 /* every other bit must be 0 */
+};
+
+/* why a datagram was not applied; counters are kept per reason */
+typedef enum bhl_drop {
+    BHL_DROP_NONE = 0,  /* accepted */
+    BHL_DROP_SIZE,      /* wrong length for its version, or the length field disagrees */
+    BHL_DROP_MAGIC,     /* not a bhlsim datagram of this kind */
+    BHL_DROP_VERSION,   /* another protocol version */
+    BHL_DROP_CRC,       /* CRC-32 mismatch */
+    BHL_DROP_NONFINITE, /* a NaN or infinite value */
+    BHL_DROP_RANGE,     /* a value out of range, a reserved bit set, client id 0, bad count */
+    BHL_DROP_STALE,     /* sequence number older than the last accepted one */
+    BHL_DROP_REPEATED,  /* sequence number equal to the last accepted one */
+    BHL_DROP_BUSY,      /* another client holds the session */
+    BHL_DROP_COUNT
+} bhl_drop;
+
+/* short name of a drop reason ("crc"), for counters and logs */
+const char *bhl_drop_name(int reason);
+
+/* ---------------------------------------------------------------- input datagram */
+
+typedef struct bhl_input_msg {
+    uint32_t client_id;   /* chosen at random by the client at start, never 0 */
+    uint32_t seq;         /* +1 per datagram (serial-number arithmetic: wraps) */
+    uint64_t client_time; /* client's clock, us; opaque to the server, echoed in the state */
+    double lift;          /* lift lever, -1..1, + raises the arm */
+    double bucket;        /* bucket lever, -1..1, + extends the bucket cylinder */
+    double throttle;      /* throttle lever, 0 (idle stop) .. 1 (full stop) */
+    uint32_t buttons;     /* BHL_BTN_* */
+} bhl_input_msg;
+
+/* encode into exactly BHL_NET_INPUT_SIZE bytes (buf must have room); returns the size */
+size_t bhl_net_encode_input(const bhl_input_msg *in, uint8_t *buf);
+/* decode and validate any bytes: BHL_DROP_NONE and *out filled, or the reason (out untouched).
+ * Checks size, magic, version, CRC, finiteness and ranges; not sequence or session (the
+ * server's state machine does that). */
+int bhl_net_decode_input(const uint8_t *buf, size_t len, bhl_input_msg *out);
+
+/* ---------------------------------------------------------------- state datagram */
+
+/* session status of the addressee, in a state datagram */
+enum {
+    BHL_SESSION_HOLDER = 1u << 0, /* you hold the session: your input is applied */
+    BHL_SESSION_BUSY = 1u << 1,   /* another client holds it: your input was refused */
+};
+
+/* the fixed scalar block of a state datagram, in wire order (f64 each): name, unit, meaning.
+ * One list drives the struct, the encoder, the decoder and the documentation test. */
+#define BHL_STATE_SCALARS(X)                                                                       \
+    X(throttle, "-", "applied throttle, 0..1")                                                     \
+    X(spool_lift, "m", "applied lift spool displacement, + raises the arm")                        \
+    X(spool_bucket, "m", "applied bucket spool displacement, + extends the bucket cylinder")       \
+    X(lever_lift, "-", "lift lever the applied spool came from, -1..1")                            \
+    X(lever_bucket, "-", "bucket lever the applied spool came from, -1..1")                        \
+    X(lever_throttle, "-", "throttle lever the applied throttle came from, 0..1")                  \
+    X(engine_speed, "rad/s", "engine (and pump) speed")                                            \
+    X(engine_torque, "N m", "engine torque")                                                       \
+    X(pump_torque, "N m", "pump torque (load on the engine)")                                      \
+    X(pump_flow, "m^3/s", "pump delivered flow, after leakage")                                    \
+    X(pump_leak, "m^3/s", "pump internal leakage")                                                 \
+    X(relief_flow, "m^3/s", "main relief valve flow")                                              \
+    X(arv_flow, "m^3/s", "anti-shock relief valves, all ports")                                    \
+    X(anticav_flow, "m^3/s", "anti-cavitation checks into the ports, all")                         \
+    X(lift_head_flow, "m^3/s", "into the lift cylinder head chamber")                              \
+    X(lift_rod_flow, "m^3/s", "into the lift cylinder rod chamber")                                \
+    X(bucket_head_flow, "m^3/s", "into the bucket cylinder head chamber")                          \
+    X(bucket_rod_flow, "m^3/s", "into the bucket cylinder rod chamber")                            \
+    X(energy_engine, "J", "engine shaft work since the last reset")                                \
+    X(energy_relief, "J", "energy dissipated over the main relief since the last reset")           \
+    X(relief_time, "s", "time with the main relief open since the last reset")                     \
+    X(m_cycles, "-", "operator metrics: work cycles completed this session")                       \
+    X(m_last_cycle_time, "s", "operator metrics: duration of the last work cycle (0: none)")       \
+    X(m_mean_cycle_time, "s", "operator metrics: mean work-cycle duration (0: none)")              \
+    X(m_relief_time, "s", "operator metrics: time with the main relief open this session")         \
+    X(m_relief_energy, "J", "operator metrics: energy wasted over the main relief")                \
+    X(m_impacts, "-", "operator metrics: end-stop impacts this session")                           \
+    X(m_worst_impact_ratio, "-",                                                                   \
+      "operator metrics: worst impact peak pin force / static "                                    \
+      "design force (0: no design forces or no impact)")                                           \
+    X(m_fuel, "l", "operator metrics: fuel used this session")
+
+/* one cylinder in a state datagram (5 f64, in this order) */
+typedef struct bhl_net_cylinder {
+    double x;        /* extension, m */
+    double v;        /* extension rate, m/s */
+    double force;    /* hydraulic pressure force on the rod, + extends, N */
+    double friction; /* friction force on the rod, N */
+    double stop;     /* end-stop force on the rod, + pushes out, N */
+} bhl_net_cylinder;
+
+#define BHL_STATE_FIELD_(name, unit, doc) double name;
+
+typedef struct bhl_state_msg {
+    uint32_t seq;               /* +1 per state datagram the server sends */
+    uint32_t client_id;         /* the addressee's client id */
+    uint64_t run_step;          /* machine steps since the server started (recording index) */
+    uint64_t sim_step;          /* steps since the machine's last reset */
+    double t;                   /* simulation time since the last reset, s */
+    uint32_t input_seq;         /* last applied input's sequence number (0: none yet) */
+    uint32_t warnings;          /* BHL_WARN_* (sim.h) */
+    uint64_t input_client_time; /* client_time of the last applied input (echo), us */
+    uint32_t drops;             /* input datagrams dropped since the server started, all senders */
+    uint16_t session;           /* BHL_SESSION_* */
+    int n_bodies, n_pins, n_nodes, n_cylinders;
+    BHL_STATE_SCALARS(BHL_STATE_FIELD_)
+    bhl_net_cylinder cyl[BHL_NET_CYLINDERS]; /* lift, bucket */
+    double p[BHL_NET_MAX_NODES];             /* node pressures (bhl_node order), gauge, Pa */
+    double body[BHL_NET_MAX_BODIES][3];      /* body COG x, y (m) and angle (rad), thesis frame */
+    double pin[BHL_NET_MAX_PINS][2];         /* joint loads fx, fy (N), machine-file joint order */
+} bhl_state_msg;
+
+/* number of scalars in the fixed block */
+#define BHL_STATE_COUNT_(name, unit, doc) +1
+#define BHL_NET_STATE_SCALARS             (0 BHL_STATE_SCALARS(BHL_STATE_COUNT_))
+
+/* bytes of a state datagram with these counts (BHL_NET_CYLINDERS cylinders) */
+size_t bhl_net_state_size(int n_bodies, int n_pins, int n_nodes);
+/* the largest state datagram version 1 allows */
+#define BHL_NET_STATE_MAX                                                                          \
+    (BHL_NET_STATE_HEADER + 8 * BHL_NET_STATE_SCALARS + 40 * BHL_NET_CYLINDERS +                   \
+     8 * BHL_NET_MAX_NODES + 24 * BHL_NET_MAX_BODIES + 16 * BHL_NET_MAX_PINS + 4)
+
+/* encode; returns the size, or 0 if a count is out of range or cap is too small */
+size_t bhl_net_encode_state(const bhl_state_msg *st, uint8_t *buf, size_t cap);
+/* decode and validate any bytes: BHL_DROP_NONE and *out filled, or the reason */
+int bhl_net_decode_state(const uint8_t *buf, size_t len, bhl_state_msg *out);
+
+/* fill the machine part of a state message from a simulation output (counts from the model's
+ * mechanism, or n_bodies/n_pins when it has none); header, levers and metrics are the
+ * server's */
+void bhl_net_state_from_sim(const bhl_sim_output *o, int n_bodies, int n_pins, bhl_state_msg *st);
+
+/* ---------------------------------------------------------------- lever mapping */
+
+/* lever (-1..1, saturated) -> spool displacement (m), monotone, 0 inside the dead band */
+double bhl_lever_to_spool(const bhl_lever_def *l, double lever);
+/* the inverse: the lever that gives this spool displacement; spool values the lever cannot
+ * give (inside the jump at the dead band's edge, or beyond spool_full) get the nearest
+ * reachable one and *exact = 0 (exact may be NULL) */
+double bhl_spool_to_lever(const bhl_lever_def *l, double spool, int *exact);
+/* throttle lever (0..1, saturated) -> throttle (0..1), and back */
+double bhl_lever_to_throttle(const bhl_operator_def *op, double lever);
+double bhl_throttle_to_lever(const bhl_operator_def *op, double throttle, int *exact);
+/* all three at once: levers (lift, bucket, throttle) -> controls, and back */
+void bhl_levers_to_controls(const bhl_operator_def *op, double lift, double bucket, double throttle,
+                            bhl_controls *u);
+int bhl_controls_to_levers(const bhl_operator_def *op, const bhl_controls *u, double *lift,
+                           double *bucket, double *throttle); /* 1: all exact */
+
+/* ---------------------------------------------------------------- client */
+
+typedef struct bhl_client bhl_client;
+
+/* a UDP client of a server at a numeric address ("127.0.0.1", "::1") and port; NULL with a
+ * message on error.  The client id is drawn from the system's random source. */
+bhl_client *bhl_client_open(const char *host, int port, char *err, size_t errlen);
+void bhl_client_close(bhl_client *c);
+uint32_t bhl_client_id(const bhl_client *c);
+
+/* send levers and buttons (the client fills id, sequence and its monotonic clock, us);
+ * BHL_OK or BHL_EIO */
+int bhl_client_send(bhl_client *c, double lift, double bucket, double throttle, uint32_t buttons);
+/* send a prepared message as is (tests, tools): BHL_OK or BHL_EIO */
+int bhl_client_send_msg(bhl_client *c, const bhl_input_msg *in);
+/* send raw bytes (tests, fuzzing a live server) */
+int bhl_client_send_raw(bhl_client *c, const void *buf, size_t len);
+/* wait up to timeout_s for a valid state datagram from the server: 1 received, 0 timed out,
+ * -1 error; invalid datagrams are skipped and counted (bhl_client_dropped) */
+int bhl_client_recv(bhl_client *c, bhl_state_msg *st, double timeout_s);
+unsigned long bhl_client_dropped(const bhl_client *c);
+
+#endif

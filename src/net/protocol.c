@@ -1,0 +1,319 @@
+/* protocol.c: byte-exact encoding and validating decoding of the UDP datagrams
+ * (docs/protocol.md).  Pure functions over byte buffers: no allocation, no I/O, no globals. */
+#include "bhl/net.h"
+
+#include "common/util.h"
+#include "net/wire.h"
+
+#include <math.h>
+#include <string.h>
+
+/* magics, as the bytes on the wire */
+static const uint8_t INPUT_MAGIC[4] = {'B', 'H', 'L', 'I'};
+static const uint8_t STATE_MAGIC[4] = {'B', 'H', 'L', 'S'};
+
+/* offsets of the input datagram */
+enum {
+    IN_MAGIC = 0,
+    IN_VERSION = 4,
+    IN_LENGTH = 6,
+    IN_CLIENT = 8,
+    IN_SEQ = 12,
+    IN_TIME = 16,
+    IN_LIFT = 24,
+    IN_BUCKET = 32,
+    IN_THROTTLE = 40,
+    IN_BUTTONS = 48,
+    IN_CRC = 52,
+};
+
+/* offsets of the state datagram header */
+enum {
+    ST_MAGIC = 0,
+    ST_VERSION = 4,
+    ST_LENGTH = 6,
+    ST_SEQ = 8,
+    ST_CLIENT = 12,
+    ST_RUN_STEP = 16,
+    ST_SIM_STEP = 24,
+    ST_TIME = 32,
+    ST_INPUT_SEQ = 40,
+    ST_WARNINGS = 44,
+    ST_INPUT_TIME = 48,
+    ST_DROPS = 56,
+    ST_SESSION = 60,
+    ST_N_BODIES = 62,
+    ST_N_PINS = 63,
+    ST_N_NODES = 64,
+    ST_N_CYL = 65,
+    ST_RESERVED = 66, /* 6 bytes, 0 */
+    ST_BLOCKS = BHL_NET_STATE_HEADER,
+};
+
+const char *bhl_drop_name(int reason)
+{
+    switch (reason) {
+    case BHL_DROP_NONE:
+        return "accepted";
+    case BHL_DROP_SIZE:
+        return "size";
+    case BHL_DROP_MAGIC:
+        return "magic";
+    case BHL_DROP_VERSION:
+        return "version";
+    case BHL_DROP_CRC:
+        return "crc";
+    case BHL_DROP_NONFINITE:
+        return "nonfinite";
+    case BHL_DROP_RANGE:
+        return "range";
+    case BHL_DROP_STALE:
+        return "stale";
+    case BHL_DROP_REPEATED:
+        return "repeated";
+    case BHL_DROP_BUSY:
+        return "busy";
+    default:
+        return "unknown";
+    }
+}
+
+/* ---------------------------------------------------------------- input */
+
+size_t bhl_net_encode_input(const bhl_input_msg *in, uint8_t *buf)
+{
+    memcpy(buf + IN_MAGIC, INPUT_MAGIC, 4);
+    bhl_put_u16(buf + IN_VERSION, BHL_NET_VERSION);
+    bhl_put_u16(buf + IN_LENGTH, BHL_NET_INPUT_SIZE);
+    bhl_put_u32(buf + IN_CLIENT, in->client_id);
+    bhl_put_u32(buf + IN_SEQ, in->seq);
+    bhl_put_u64(buf + IN_TIME, in->client_time);
+    bhl_put_f64(buf + IN_LIFT, in->lift);
+    bhl_put_f64(buf + IN_BUCKET, in->bucket);
+    bhl_put_f64(buf + IN_THROTTLE, in->throttle);
+    bhl_put_u32(buf + IN_BUTTONS, in->buttons);
+    bhl_put_u32(buf + IN_CRC, bhl_crc32(0, buf, IN_CRC));
+    return BHL_NET_INPUT_SIZE;
+}
+
+/* the checks every datagram kind shares: header, length, CRC */
+static int check_frame(const uint8_t *buf, size_t len, const uint8_t magic[4], size_t expect_len)
+{
+    if (!buf || len < 8) return BHL_DROP_SIZE;
+    if (memcmp(buf, magic, 4) != 0) return BHL_DROP_MAGIC;
+    if (bhl_get_u16(buf + 4) != BHL_NET_VERSION) return BHL_DROP_VERSION;
+    if (len != expect_len || bhl_get_u16(buf + 6) != expect_len) return BHL_DROP_SIZE;
+    if (bhl_get_u32(buf + len - 4) != bhl_crc32(0, buf, len - 4)) return BHL_DROP_CRC;
+    return BHL_DROP_NONE;
+}
+
+int bhl_net_decode_input(const uint8_t *buf, size_t len, bhl_input_msg *out)
+{
+    int rc = check_frame(buf, len, INPUT_MAGIC, BHL_NET_INPUT_SIZE);
+    if (rc != BHL_DROP_NONE) return rc;
+    bhl_input_msg m;
+    m.client_id = bhl_get_u32(buf + IN_CLIENT);
+    m.seq = bhl_get_u32(buf + IN_SEQ);
+    m.client_time = bhl_get_u64(buf + IN_TIME);
+    m.lift = bhl_get_f64(buf + IN_LIFT);
+    m.bucket = bhl_get_f64(buf + IN_BUCKET);
+    m.throttle = bhl_get_f64(buf + IN_THROTTLE);
+    m.buttons = bhl_get_u32(buf + IN_BUTTONS);
+    /* values: finite first, then ranges */
+    if (!isfinite(m.lift) || !isfinite(m.bucket) || !isfinite(m.throttle))
+        return BHL_DROP_NONFINITE;
+    if (!(m.lift >= -1.0 && m.lift <= 1.0) || !(m.bucket >= -1.0 && m.bucket <= 1.0) ||
+        !(m.throttle >= 0.0 && m.throttle <= 1.0))
+        return BHL_DROP_RANGE;
+    if ((m.buttons & ~(uint32_t)BHL_BTN_MASK) != 0 || m.client_id == 0) return BHL_DROP_RANGE;
+    *out = m;
+    return BHL_DROP_NONE;
+}
+
+/* ---------------------------------------------------------------- state */
+
+size_t bhl_net_state_size(int n_bodies, int n_pins, int n_nodes)
+{
+    return (size_t)BHL_NET_STATE_HEADER + 8u * BHL_NET_STATE_SCALARS + 40u * BHL_NET_CYLINDERS +
+           8u * (size_t)n_nodes + 24u * (size_t)n_bodies + 16u * (size_t)n_pins + 4u;
+}
+
+static int counts_ok(int n_bodies, int n_pins, int n_nodes)
+{
+    return n_bodies >= 0 && n_bodies <= BHL_NET_MAX_BODIES && n_pins >= 0 &&
+           n_pins <= BHL_NET_MAX_PINS && n_nodes >= 0 && n_nodes <= BHL_NET_MAX_NODES;
+}
+
+/* a cursor over the f64 blocks after the header */
+typedef struct cursor {
+    uint8_t *w;
+    const uint8_t *r;
+    int bad; /* a non-finite value was read */
+} cursor;
+
+static void put(cursor *c, double v)
+{
+    bhl_put_f64(c->w, v);
+    c->w += 8;
+}
+
+static double get(cursor *c)
+{
+    double v = bhl_get_f64(c->r);
+    c->r += 8;
+    if (!isfinite(v)) c->bad = 1;
+    return v;
+}
+
+size_t bhl_net_encode_state(const bhl_state_msg *st, uint8_t *buf, size_t cap)
+{
+    if (!counts_ok(st->n_bodies, st->n_pins, st->n_nodes)) return 0;
+    size_t len = bhl_net_state_size(st->n_bodies, st->n_pins, st->n_nodes);
+    if (cap < len) return 0;
+    /* header */
+    memcpy(buf + ST_MAGIC, STATE_MAGIC, 4);
+    bhl_put_u16(buf + ST_VERSION, BHL_NET_VERSION);
+    bhl_put_u16(buf + ST_LENGTH, (uint16_t)len);
+    bhl_put_u32(buf + ST_SEQ, st->seq);
+    bhl_put_u32(buf + ST_CLIENT, st->client_id);
+    bhl_put_u64(buf + ST_RUN_STEP, st->run_step);
+    bhl_put_u64(buf + ST_SIM_STEP, st->sim_step);
+    bhl_put_f64(buf + ST_TIME, st->t);
+    bhl_put_u32(buf + ST_INPUT_SEQ, st->input_seq);
+    bhl_put_u32(buf + ST_WARNINGS, st->warnings);
+    bhl_put_u64(buf + ST_INPUT_TIME, st->input_client_time);
+    bhl_put_u32(buf + ST_DROPS, st->drops);
+    bhl_put_u16(buf + ST_SESSION, st->session);
+    buf[ST_N_BODIES] = (uint8_t)st->n_bodies;
+    buf[ST_N_PINS] = (uint8_t)st->n_pins;
+    buf[ST_N_NODES] = (uint8_t)st->n_nodes;
+    buf[ST_N_CYL] = BHL_NET_CYLINDERS;
+    memset(buf + ST_RESERVED, 0, ST_BLOCKS - ST_RESERVED);
+    /* blocks: scalars, cylinders, nodes, bodies, pins */
+    cursor c = {buf + ST_BLOCKS, NULL, 0};
+#define PUT_SCALAR_(name, unit, doc) put(&c, st->name);
+    BHL_STATE_SCALARS(PUT_SCALAR_)
+#undef PUT_SCALAR_
+    for (int i = 0; i < BHL_NET_CYLINDERS; i++) {
+        put(&c, st->cyl[i].x);
+        put(&c, st->cyl[i].v);
+        put(&c, st->cyl[i].force);
+        put(&c, st->cyl[i].friction);
+        put(&c, st->cyl[i].stop);
+    }
+    for (int i = 0; i < st->n_nodes; i++) put(&c, st->p[i]);
+    for (int i = 0; i < st->n_bodies; i++)
+        for (int k = 0; k < 3; k++) put(&c, st->body[i][k]);
+    for (int i = 0; i < st->n_pins; i++)
+        for (int k = 0; k < 2; k++) put(&c, st->pin[i][k]);
+    bhl_put_u32(c.w, bhl_crc32(0, buf, len - 4));
+    return len;
+}
+
+int bhl_net_decode_state(const uint8_t *buf, size_t len, bhl_state_msg *out)
+{
+    if (!buf || len < 8) return BHL_DROP_SIZE;
+    if (memcmp(buf, STATE_MAGIC, 4) != 0) return BHL_DROP_MAGIC;
+    if (bhl_get_u16(buf + 4) != BHL_NET_VERSION) return BHL_DROP_VERSION;
+    /* the length field, then the CRC (which covers the counts), then the counts */
+    if (len < BHL_NET_STATE_HEADER + 4 || bhl_get_u16(buf + ST_LENGTH) != len) return BHL_DROP_SIZE;
+    int nb = buf[ST_N_BODIES], np = buf[ST_N_PINS], nn = buf[ST_N_NODES];
+    if (bhl_get_u32(buf + len - 4) != bhl_crc32(0, buf, len - 4)) return BHL_DROP_CRC;
+    if (!counts_ok(nb, np, nn) || buf[ST_N_CYL] != BHL_NET_CYLINDERS) return BHL_DROP_RANGE;
+    if (bhl_net_state_size(nb, np, nn) != len) return BHL_DROP_SIZE;
+    for (int i = ST_RESERVED; i < ST_BLOCKS; i++)
+        if (buf[i] != 0) return BHL_DROP_RANGE;
+    bhl_state_msg m;
+    memset(&m, 0, sizeof m);
+    m.seq = bhl_get_u32(buf + ST_SEQ);
+    m.client_id = bhl_get_u32(buf + ST_CLIENT);
+    m.run_step = bhl_get_u64(buf + ST_RUN_STEP);
+    m.sim_step = bhl_get_u64(buf + ST_SIM_STEP);
+    m.t = bhl_get_f64(buf + ST_TIME);
+    m.input_seq = bhl_get_u32(buf + ST_INPUT_SEQ);
+    m.warnings = bhl_get_u32(buf + ST_WARNINGS);
+    m.input_client_time = bhl_get_u64(buf + ST_INPUT_TIME);
+    m.drops = bhl_get_u32(buf + ST_DROPS);
+    m.session = bhl_get_u16(buf + ST_SESSION);
+    m.n_bodies = nb;
+    m.n_pins = np;
+    m.n_nodes = nn;
+    m.n_cylinders = BHL_NET_CYLINDERS;
+    if (!isfinite(m.t)) return BHL_DROP_NONFINITE;
+    cursor c = {NULL, buf + ST_BLOCKS, 0};
+#define GET_SCALAR_(name, unit, doc) m.name = get(&c);
+    BHL_STATE_SCALARS(GET_SCALAR_)
+#undef GET_SCALAR_
+    for (int i = 0; i < BHL_NET_CYLINDERS; i++) {
+        m.cyl[i].x = get(&c);
+        m.cyl[i].v = get(&c);
+        m.cyl[i].force = get(&c);
+        m.cyl[i].friction = get(&c);
+        m.cyl[i].stop = get(&c);
+    }
+    for (int i = 0; i < nn; i++) m.p[i] = get(&c);
+    for (int i = 0; i < nb; i++)
+        for (int k = 0; k < 3; k++) m.body[i][k] = get(&c);
+    for (int i = 0; i < np; i++)
+        for (int k = 0; k < 2; k++) m.pin[i][k] = get(&c);
+    if (c.bad) return BHL_DROP_NONFINITE;
+    *out = m;
+    return BHL_DROP_NONE;
+}
+
+/* ---------------------------------------------------------------- from a simulation */
+
+void bhl_net_state_from_sim(const bhl_sim_output *o, int n_bodies, int n_pins, bhl_state_msg *st)
+{
+    const bhl_circuit_output *h = o->hyd;
+    const bhl_mech_output *mc = o->mech;
+    st->sim_step = o->step;
+    st->t = o->t;
+    st->warnings = o->warnings;
+    st->throttle = o->controls.throttle;
+    st->spool_lift = o->controls.spool_lift;
+    st->spool_bucket = o->controls.spool_bucket;
+    st->n_nodes = BHL_N_COUNT <= BHL_NET_MAX_NODES ? BHL_N_COUNT : BHL_NET_MAX_NODES;
+    st->n_bodies = n_bodies < 0 ? 0 : n_bodies > BHL_NET_MAX_BODIES ? BHL_NET_MAX_BODIES : n_bodies;
+    st->n_pins = n_pins < 0 ? 0 : n_pins > BHL_NET_MAX_PINS ? BHL_NET_MAX_PINS : n_pins;
+    st->n_cylinders = BHL_NET_CYLINDERS;
+    if (h) {
+        st->engine_speed = h->engine_speed;
+        st->engine_torque = h->engine_torque;
+        st->pump_torque = h->pump_torque;
+        st->pump_flow = h->pump_flow;
+        st->pump_leak = h->pump_leak;
+        st->relief_flow = h->relief_flow;
+        st->arv_flow = h->arv_flow;
+        st->anticav_flow = h->anticav_flow;
+        st->lift_head_flow = h->lift_head_flow;
+        st->lift_rod_flow = h->lift_rod_flow;
+        st->bucket_head_flow = h->bucket_head_flow;
+        st->bucket_rod_flow = h->bucket_rod_flow;
+        st->energy_engine = h->energy_engine;
+        st->energy_relief = h->energy_relief;
+        st->relief_time = h->relief_time;
+        for (int i = 0; i < st->n_nodes; i++) st->p[i] = h->p[i];
+        st->cyl[0].force = h->lift_force;
+        st->cyl[1].force = h->bucket_force;
+    }
+    if (mc) {
+        st->cyl[0].x = mc->x_lift;
+        st->cyl[0].v = mc->v_lift;
+        st->cyl[0].friction = mc->friction_lift;
+        st->cyl[0].stop = mc->stop_lift;
+        st->cyl[1].x = mc->x_bucket;
+        st->cyl[1].v = mc->v_bucket;
+        st->cyl[1].friction = mc->friction_bucket;
+        st->cyl[1].stop = mc->stop_bucket;
+        for (int i = 0; i < st->n_bodies; i++) {
+            st->body[i][0] = mc->body[i].x;
+            st->body[i][1] = mc->body[i].y;
+            st->body[i][2] = mc->body[i].angle;
+        }
+        for (int i = 0; i < st->n_pins; i++) {
+            st->pin[i][0] = mc->pin[i][0];
+            st->pin[i][1] = mc->pin[i][1];
+        }
+    }
+}

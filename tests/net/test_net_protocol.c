@@ -1,0 +1,337 @@
+/* test_net_protocol: the datagram layouts are the documented ones (checked against datagrams
+ * built independently in Python, tests/data/bad/net/make.py), encode/decode round trips are
+ * exact, every drop reason is detected, and 200 000 random and mutated datagrams through the
+ * decoders never crash and never let an invalid value through. */
+#include "bhl/net.h"
+#include "check.h"
+#include "hostile.h"
+#include "common/util.h"
+#include "net/core.h"
+
+#include <dirent.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static size_t read_bytes(const char *path, uint8_t *buf, size_t cap)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return (size_t)-1;
+    size_t n = fread(buf, 1, cap, f);
+    fclose(f);
+    return n;
+}
+
+/* the CRC is zlib's CRC-32 (the standard check value) */
+static void test_crc(void)
+{
+    CHECK(bhl_crc32(0, "123456789", 9) == 0xCBF43926u);
+}
+
+/* the encoder produces exactly the bytes the Python reference builds */
+static void test_reference_input(void)
+{
+    uint8_t ref[64], buf[BHL_NET_INPUT_SIZE];
+    size_t n = read_bytes(BHL_SOURCE_DIR "/tests/data/net/input-ok.bin", ref, sizeof ref);
+    CHECK(n == BHL_NET_INPUT_SIZE);
+    bhl_input_msg m = {0x1234ABCD, 7, 123456789, 0.5, -0.25, 1.0, 0};
+    CHECK(bhl_net_encode_input(&m, buf) == BHL_NET_INPUT_SIZE);
+    CHECK(memcmp(buf, ref, BHL_NET_INPUT_SIZE) == 0);
+    bhl_input_msg d;
+    CHECK(bhl_net_decode_input(ref, n, &d) == BHL_DROP_NONE);
+    CHECK(d.client_id == 0x1234ABCD && d.seq == 7 && d.client_time == 123456789);
+    CHECK(d.lift == 0.5 && d.bucket == -0.25 && d.throttle == 1.0 && d.buttons == 0);
+    /* the first bytes spelled out: magic, version 1, length 56 */
+    CHECK(memcmp(buf, "BHLI\x01\x00\x38\x00", 8) == 0);
+}
+
+/* every kept bad datagram gives the verdict its name says */
+static void test_bad_files(void)
+{
+    const char *dir = BHL_SOURCE_DIR "/tests/data/bad/net";
+    DIR *d = opendir(dir);
+    CHECK(d != NULL);
+    if (!d) return;
+    int files = 0;
+    struct dirent *e;
+    while ((e = readdir(d))) {
+        const char *name = e->d_name;
+        if (strncmp(name, "input-", 6) != 0) continue;
+        char reason[32] = "";
+        sscanf(name + 6, "%31[a-z]", reason);
+        char path[1024];
+        snprintf(path, sizeof path, "%s/%s", dir, name);
+        uint8_t buf[4096];
+        size_t n = read_bytes(path, buf, sizeof buf);
+        bhl_input_msg m;
+        int rc = bhl_net_decode_input(buf, n, &m);
+        if (strcmp(bhl_drop_name(rc), reason) != 0)
+            fprintf(stderr, "%s: got %s\n", name, bhl_drop_name(rc));
+        CHECK_STREQ(bhl_drop_name(rc), reason);
+        files++;
+    }
+    closedir(d);
+    CHECK(files >= 18);
+}
+
+/* random valid inputs round-trip bit for bit */
+static void test_input_roundtrip(void)
+{
+    for (int i = 0; i < 10000; i++) {
+        bhl_input_msg m = {(uint32_t)next_u64() | 1u,
+                           (uint32_t)next_u64(),
+                           next_u64(),
+                           uniform(-1, 1),
+                           uniform(-1, 1),
+                           uniform(0, 1),
+                           (uint32_t)next_u64() & BHL_BTN_MASK};
+        if (i == 0) m.lift = -1.0, m.bucket = 1.0, m.throttle = 0.0;
+        uint8_t b[BHL_NET_INPUT_SIZE], b2[BHL_NET_INPUT_SIZE];
+        bhl_net_encode_input(&m, b);
+        bhl_input_msg d;
+        CHECK(bhl_net_decode_input(b, sizeof b, &d) == BHL_DROP_NONE);
+        bhl_net_encode_input(&d, b2);
+        CHECK(memcmp(b, b2, sizeof b) == 0);
+        CHECK(d.lift == m.lift && d.bucket == m.bucket && d.throttle == m.throttle);
+    }
+}
+
+/* a state message with every field set */
+static void fill_state(bhl_state_msg *s, int nb, int np, int nn)
+{
+    memset(s, 0, sizeof *s);
+    s->seq = 42;
+    s->client_id = 0xDEADBEEF;
+    s->run_step = 1234567;
+    s->sim_step = 4567;
+    s->t = 4.567;
+    s->input_seq = 99;
+    s->warnings = BHL_WARN_RELIEF | BHL_WARN_WATCHDOG;
+    s->input_client_time = 5555;
+    s->drops = 3;
+    s->session = BHL_SESSION_HOLDER;
+    s->n_bodies = nb;
+    s->n_pins = np;
+    s->n_nodes = nn;
+    s->n_cylinders = BHL_NET_CYLINDERS;
+#define FILL_(name, unit, doc) s->name = uniform(-1e6, 1e6);
+    BHL_STATE_SCALARS(FILL_)
+#undef FILL_
+    /* (counts beyond the limits are for the encoder to refuse: fill only what exists) */
+    if (nb > BHL_NET_MAX_BODIES) nb = BHL_NET_MAX_BODIES;
+    if (np > BHL_NET_MAX_PINS) np = BHL_NET_MAX_PINS;
+    if (nn > BHL_NET_MAX_NODES) nn = BHL_NET_MAX_NODES;
+    for (int i = 0; i < BHL_NET_CYLINDERS; i++) {
+        s->cyl[i].x = uniform(0, 1);
+        s->cyl[i].v = uniform(-1, 1);
+        s->cyl[i].force = uniform(-1e6, 1e6);
+        s->cyl[i].friction = uniform(-1e3, 1e3);
+        s->cyl[i].stop = uniform(0, 1e6);
+    }
+    for (int i = 0; i < nn; i++) s->p[i] = uniform(0, 3e7);
+    for (int i = 0; i < nb; i++)
+        for (int k = 0; k < 3; k++) s->body[i][k] = uniform(-5, 5);
+    for (int i = 0; i < np; i++)
+        for (int k = 0; k < 2; k++) s->pin[i][k] = uniform(-1e6, 1e6);
+}
+
+/* state round trips at the machine's counts and at the limits; sizes under the MTU */
+static void test_state_roundtrip(void)
+{
+    CHECK(bhl_net_state_size(10, 14, BHL_N_COUNT) == 996);
+    CHECK(BHL_NET_STATE_MAX == 1412);
+    CHECK(BHL_NET_STATE_MAX <= BHL_NET_MTU);
+    int counts[][3] = {{10, 14, BHL_N_COUNT}, {0, 0, 0}, {16, 24, 32}, {1, 2, 3}};
+    for (size_t c = 0; c < sizeof counts / sizeof counts[0]; c++) {
+        bhl_state_msg s, d;
+        fill_state(&s, counts[c][0], counts[c][1], counts[c][2]);
+        uint8_t b[BHL_NET_STATE_MAX], b2[BHL_NET_STATE_MAX];
+        size_t n = bhl_net_encode_state(&s, b, sizeof b);
+        CHECK(n == bhl_net_state_size(counts[c][0], counts[c][1], counts[c][2]));
+        CHECK(bhl_net_decode_state(b, n, &d) == BHL_DROP_NONE);
+        CHECK(bhl_net_encode_state(&d, b2, sizeof b2) == n);
+        CHECK(memcmp(b, b2, n) == 0);
+        CHECK(d.run_step == s.run_step && d.t == s.t && d.pin[0][0] == s.pin[0][0]);
+        CHECK(d.n_bodies == counts[c][0] && d.n_pins == counts[c][1]);
+        /* the counts sit at fixed header offsets */
+        CHECK(b[62] == counts[c][0] && b[63] == counts[c][1] && b[64] == counts[c][2]);
+        CHECK(b[65] == BHL_NET_CYLINDERS);
+    }
+    /* counts beyond the limits, or too small a buffer: nothing is encoded */
+    bhl_state_msg s;
+    uint8_t b[BHL_NET_STATE_MAX];
+    fill_state(&s, 17, 0, 0);
+    CHECK(bhl_net_encode_state(&s, b, sizeof b) == 0);
+    fill_state(&s, 10, 14, 18);
+    CHECK(bhl_net_encode_state(&s, b, 100) == 0);
+}
+
+/* every way a state datagram can be wrong */
+static void test_state_drops(void)
+{
+    bhl_state_msg s, d;
+    fill_state(&s, 10, 14, 18);
+    uint8_t g[BHL_NET_STATE_MAX], b[BHL_NET_STATE_MAX];
+    size_t n = bhl_net_encode_state(&s, g, sizeof g);
+    CHECK(bhl_net_decode_state(g, 0, &d) == BHL_DROP_SIZE);
+    CHECK(bhl_net_decode_state(g, n - 1, &d) == BHL_DROP_SIZE);
+    memcpy(b, g, n);
+    b[3] = 'I';
+    CHECK(bhl_net_decode_state(b, n, &d) == BHL_DROP_MAGIC);
+    memcpy(b, g, n);
+    b[4] = 2;
+    CHECK(bhl_net_decode_state(b, n, &d) == BHL_DROP_VERSION);
+    memcpy(b, g, n);
+    b[500] ^= 0x80;
+    CHECK(bhl_net_decode_state(b, n, &d) == BHL_DROP_CRC);
+    memcpy(b, g, n);
+    b[62] = 11; /* a body more than the length holds */
+    reseal(b, n);
+    CHECK(bhl_net_decode_state(b, n, &d) == BHL_DROP_SIZE);
+    memcpy(b, g, n);
+    b[62] = 200;
+    reseal(b, n);
+    CHECK(bhl_net_decode_state(b, n, &d) == BHL_DROP_RANGE);
+    memcpy(b, g, n);
+    b[65] = 3;
+    reseal(b, n);
+    CHECK(bhl_net_decode_state(b, n, &d) == BHL_DROP_RANGE);
+    memcpy(b, g, n);
+    b[70] = 1;
+    reseal(b, n);
+    CHECK(bhl_net_decode_state(b, n, &d) == BHL_DROP_RANGE);
+    memcpy(b, g, n);
+    memset(b + 200, 0xFF, 8); /* a NaN in a pressure */
+    reseal(b, n);
+    CHECK(bhl_net_decode_state(b, n, &d) == BHL_DROP_NONFINITE);
+}
+
+/* 200 000 hostile inputs: the decoder agrees with the reference classifier, never accepts a
+ * bad value, and the core counts every datagram under exactly one reason */
+static void test_hostile_inputs(const bhl_operator_def *op)
+{
+    bhl_core core;
+    bhl_core_opts co = {250000000, 1000000000};
+    bhl_core_init(&core, &co, op, 0);
+    bhl_peer peer = {4, 5555, {127, 0, 0, 1}};
+    uint64_t by[BHL_DROP_COUNT] = {0};
+    int disagree = 0, bad_accept = 0;
+    const int N = 200000;
+    for (int i = 0; i < N; i++) {
+        uint8_t b[256];
+        uint32_t seq = (uint32_t)(i + 1);
+        if (next_u64() % 16 == 0) seq -= (uint32_t)(next_u64() % 3); /* repeated, stale */
+        size_t n = make_hostile_input(b, sizeof b, 0xC0FFEE, seq);
+        bhl_input_msg m;
+        int rc = bhl_net_decode_input(b, n, &m);
+        if (rc != classify_input(b, n)) disagree++;
+        if (rc == BHL_DROP_NONE &&
+            !(isfinite(m.lift) && fabs(m.lift) <= 1 && isfinite(m.bucket) && fabs(m.bucket) <= 1 &&
+              m.throttle >= 0 && m.throttle <= 1 && !(m.buttons & ~7u) && m.client_id))
+            bad_accept++;
+        int crc = bhl_core_receive(&core, b, n, &peer, (int64_t)i * 1000);
+        by[crc]++;
+        if (i % 7 == 0) {
+            bhl_core_cmd cmd;
+            bhl_core_tick(&core, (int64_t)i * 1000, &cmd);
+            CHECK(isfinite(cmd.u.spool_lift) && fabs(cmd.u.spool_lift) <= op->lift.spool_full);
+            CHECK(cmd.u.throttle >= 0 && cmd.u.throttle <= 1);
+        }
+    }
+    CHECK(disagree == 0);
+    CHECK(bad_accept == 0);
+    uint64_t sum = 0;
+    for (int r = 0; r < BHL_DROP_COUNT; r++) {
+        CHECK(core.n.drops[r] == by[r]);
+        sum += core.n.drops[r];
+    }
+    CHECK(sum == (uint64_t)N && core.n.received == (uint64_t)N);
+    /* every reason but BUSY (one sender) occurred */
+    for (int r = 0; r < BHL_DROP_COUNT; r++)
+        if (r != BHL_DROP_BUSY) CHECK(by[r] > 0);
+    fprintf(stderr, "hostile inputs:");
+    for (int r = 0; r < BHL_DROP_COUNT; r++)
+        fprintf(stderr, " %s %llu", bhl_drop_name(r), (unsigned long long)by[r]);
+    fprintf(stderr, "\n");
+}
+
+/* 50 000 mutated state datagrams: never crash, accepted ones re-encode to the same bytes */
+static void test_hostile_states(void)
+{
+    bhl_state_msg s, d;
+    fill_state(&s, 10, 14, 18);
+    uint8_t g[BHL_NET_STATE_MAX], b[BHL_NET_STATE_MAX + 64], b2[BHL_NET_STATE_MAX];
+    size_t n0 = bhl_net_encode_state(&s, g, sizeof g);
+    int accepted = 0, canonical = 1;
+    for (int i = 0; i < 50000; i++) {
+        size_t n = n0;
+        memcpy(b, g, n);
+        int kind = (int)(next_u64() % 4);
+        if (kind == 0) {
+            n = next_u64() % sizeof b;
+            for (size_t k = 0; k < n; k++) b[k] = (uint8_t)next_u64();
+        } else {
+            for (int k = 1 + (int)(next_u64() % 4); k > 0; k--)
+                b[next_u64() % n] = (uint8_t)next_u64();
+            if (kind >= 2) {
+                /* length field consistent with a random cut, then sealed */
+                if (kind == 3) n = 8 + next_u64() % (n - 8);
+                b[6] = (uint8_t)n;
+                b[7] = (uint8_t)(n >> 8);
+                if (n >= 4) reseal(b, n);
+            }
+        }
+        int rc = bhl_net_decode_state(b, n, &d);
+        if (rc == BHL_DROP_NONE) {
+            accepted++;
+            size_t m = bhl_net_encode_state(&d, b2, sizeof b2);
+            if (m != n || memcmp(b, b2, n) != 0) canonical = 0;
+        }
+    }
+    CHECK(canonical);
+    CHECK(accepted > 0);
+}
+
+/* every scalar and drop reason is documented */
+static void test_documented(void)
+{
+    static char doc[1 << 18];
+    size_t n = read_bytes(BHL_SOURCE_DIR "/docs/protocol.md", (uint8_t *)doc, sizeof doc - 1);
+    CHECK(n != (size_t)-1 && n > 0);
+    if (n == (size_t)-1) return;
+    doc[n] = '\0';
+#define DOC_(name, unit, what)                                                                     \
+    do {                                                                                           \
+        char key[64];                                                                              \
+        snprintf(key, sizeof key, "`%s`", #name);                                                  \
+        if (!strstr(doc, key)) fprintf(stderr, "docs/protocol.md does not document %s\n", key);    \
+        CHECK(strstr(doc, key) != NULL);                                                           \
+    } while (0);
+    BHL_STATE_SCALARS(DOC_)
+#undef DOC_
+    for (int r = 0; r < BHL_DROP_COUNT; r++) {
+        char key[64];
+        snprintf(key, sizeof key, "`%s`", bhl_drop_name(r));
+        CHECK(strstr(doc, key) != NULL);
+    }
+}
+
+int main(void)
+{
+    bhl_operator_def op;
+    memset(&op, 0, sizeof op);
+    op.lift = (bhl_lever_def){0.05, 2, 1e-3, 8.73e-3};
+    op.bucket = op.lift;
+    op.throttle_full = 1;
+    test_crc();
+    test_reference_input();
+    test_bad_files();
+    test_input_roundtrip();
+    test_state_roundtrip();
+    test_state_drops();
+    test_hostile_inputs(&op);
+    test_hostile_states();
+    test_documented();
+    return CHECK_DONE();
+}
