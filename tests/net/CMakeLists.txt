@@ -2,3 +2,10 @@
 bhl_test(test_net_protocol SOURCES test_net_protocol.c LABELS net unit)
 bhl_test(test_net_lever SOURCES test_net_lever.c LABELS net unit bad-input)
 bhl_test(test_net_core SOURCES test_net_core.c LABELS net unit)
+bhl_test(test_net_recording SOURCES test_net_recording.c LABELS net unit bad-input)
+bhl_test(test_net_metrics SOURCES test_net_metrics.c LABELS net unit)
+bhl_test(test_net_server SOURCES test_net_server.c LABELS net)
+set_tests_properties(test_net_server PROPERTIES TIMEOUT 60)
+# every allocation of the library's code in this program passes through the test's counters
+bhl_test(test_net_alloc SOURCES test_net_alloc.c LABELS net)
+target_link_options(test_net_alloc PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)

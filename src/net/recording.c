@@ -1,0 +1,738 @@
+/* recording.c: writing and validating reading of session recordings (see recording.h) */
+#include "net/recording.h"
+
+#include "bhl/bhl.h"
+#include "common/util.h"
+#include "net/wire.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+static const uint8_t MAGIC[8] = {'B', 'H', 'L', 'R', 'E', 'C', '\r', '\n'};
+
+/* header offsets */
+enum {
+    H_MAGIC = 0,
+    H_VERSION = 8,
+    H_HEADER_SIZE = 12,
+    H_RECORD_SIZE = 16,
+    H_HASH_INTERVAL = 20,
+    H_SHA = 24,  /* 64 ASCII hex digits */
+    H_NAME = 88, /* 32 bytes, NUL-padded */
+    H_STEP = 120,
+    H_LIFT = 128,
+    H_BUCKET = 136,
+    H_PAYLOAD = 144,
+    H_ENGINE = 152,
+    H_RTOL = 160,
+    H_ATOL_P = 168,
+    H_ATOL_W = 176,
+    H_RESTART = 184,
+    H_MAX_STEPS = 192,
+    H_FRICTION = 200,
+    H_STOPS = 201,
+    H_GRAVITY = 202,
+    H_N_BODIES = 204,
+    H_N_PINS = 206,
+    H_START = 208,
+    H_WATCHDOG = 216,
+    H_HOLDER = 224,
+    H_RESERVED = 232, /* up to the CRC, 0 */
+    H_CRC = 252,
+};
+
+/* record offsets */
+enum {
+    R_TYPE = 0,
+    R_FLAGS = 1,
+    R_RESERVED = 2,
+    R_INDEX = 4,
+    R_STEP = 8,
+    R_SEQ = 16, /* CONTROL: sequence; HASH: hash */
+    R_BUTTONS = 20,
+    R_THROTTLE = 24,
+    R_SPOOL_LIFT = 32,
+    R_SPOOL_BUCKET = 40,
+    R_WALL = 48,
+    R_EXTRA = 56, /* END: number of records before it */
+    R_CRC = 60,
+};
+
+/* records buffered before a write(2) */
+#define BUFFER_RECORDS 1024
+/* largest step count a record may name (3e4 years at 1 ms: a sanity bound) */
+#define MAX_STEP_INDEX (1ull << 50)
+/* largest number of machine steps between state hashes a recording may declare */
+#define MAX_HASH_INTERVAL 1000000u
+
+static void set_err(char *err, size_t errlen, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static void set_err(char *err, size_t errlen, const char *fmt, ...)
+{
+    if (!err || !errlen) return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err, errlen, fmt, ap);
+    va_end(ap);
+}
+
+/* ---------------------------------------------------------------- state hash */
+
+uint32_t bhl_rec_state_hash(const bhl_sim_output *o, int n_bodies, int n_pins)
+{
+    uint8_t b[8];
+    uint32_t crc = 0;
+#define MIX_(v)                                                                                    \
+    do {                                                                                           \
+        bhl_put_f64(b, (v));                                                                       \
+        crc = bhl_crc32(crc, b, 8);                                                                \
+    } while (0)
+    bhl_put_u64(b, o->step);
+    crc = bhl_crc32(crc, b, 8);
+    MIX_(o->t);
+    MIX_(o->controls.throttle);
+    MIX_(o->controls.spool_lift);
+    MIX_(o->controls.spool_bucket);
+    if (o->hyd) {
+        for (int i = 0; i < BHL_N_COUNT; i++) MIX_(o->hyd->p[i]);
+        MIX_(o->hyd->engine_speed);
+    }
+    if (o->mech) {
+        MIX_(o->mech->x_lift);
+        MIX_(o->mech->v_lift);
+        MIX_(o->mech->x_bucket);
+        MIX_(o->mech->v_bucket);
+        for (int i = 0; i < n_bodies && i < BHL_MAX_BODIES; i++) {
+            MIX_(o->mech->body[i].x);
+            MIX_(o->mech->body[i].y);
+            MIX_(o->mech->body[i].angle);
+        }
+        for (int i = 0; i < n_pins && i < BHL_MAX_JOINTS; i++) {
+            MIX_(o->mech->pin[i][0]);
+            MIX_(o->mech->pin[i][1]);
+        }
+    }
+#undef MIX_
+    return crc;
+}
+
+/* ---------------------------------------------------------------- writing */
+
+struct bhl_recorder {
+    int fd;
+    char path[1024];
+    uint64_t count; /* records written or buffered */
+    size_t used;    /* bytes in buf */
+    char error[256];
+    uint8_t buf[BUFFER_RECORDS * BHL_REC_RECORD_SIZE];
+};
+
+/* write(2) all of it */
+static int write_all(int fd, const uint8_t *p, size_t n)
+{
+    while (n > 0) {
+        ssize_t k = write(fd, p, n);
+        if (k < 0 && errno == EINTR) continue;
+        if (k <= 0) return -1;
+        p += k;
+        n -= (size_t)k;
+    }
+    return 0;
+}
+
+static void encode_header(const bhl_rec_header *h, uint8_t *b)
+{
+    memset(b, 0, BHL_REC_HEADER_SIZE);
+    memcpy(b + H_MAGIC, MAGIC, 8);
+    bhl_put_u32(b + H_VERSION, BHL_REC_VERSION);
+    bhl_put_u32(b + H_HEADER_SIZE, BHL_REC_HEADER_SIZE);
+    bhl_put_u32(b + H_RECORD_SIZE, BHL_REC_RECORD_SIZE);
+    bhl_put_u32(b + H_HASH_INTERVAL, h->hash_interval);
+    memcpy(b + H_SHA, h->machine_sha256, strnlen(h->machine_sha256, 64));
+    memcpy(b + H_NAME, h->machine_name, strnlen(h->machine_name, 31));
+    const bhl_sim_init *in = &h->init;
+    bhl_put_f64(b + H_STEP, in->step);
+    bhl_put_f64(b + H_LIFT, in->lift_ext);
+    bhl_put_f64(b + H_BUCKET, in->bucket_ext);
+    bhl_put_f64(b + H_PAYLOAD, in->payload_kg);
+    bhl_put_f64(b + H_ENGINE, in->engine_speed);
+    bhl_put_f64(b + H_RTOL, in->solver.rtol);
+    bhl_put_f64(b + H_ATOL_P, in->solver.atol_pressure);
+    bhl_put_f64(b + H_ATOL_W, in->solver.atol_speed);
+    bhl_put_f64(b + H_RESTART, in->solver.restart_interval);
+    bhl_put_u64(b + H_MAX_STEPS, (uint64_t)in->solver.max_steps);
+    b[H_FRICTION] = (uint8_t)(in->mech.friction != 0);
+    b[H_STOPS] = (uint8_t)(in->mech.stops != 0);
+    b[H_GRAVITY] = (uint8_t)(in->mech.gravity != 0);
+    bhl_put_u16(b + H_N_BODIES, h->n_bodies);
+    bhl_put_u16(b + H_N_PINS, h->n_pins);
+    bhl_put_u64(b + H_START, h->start_unix_ns);
+    bhl_put_f64(b + H_WATCHDOG, h->watchdog_s);
+    bhl_put_f64(b + H_HOLDER, h->holder_timeout_s);
+    bhl_put_u32(b + H_CRC, bhl_crc32(0, b, H_CRC));
+}
+
+bhl_recorder *bhl_recorder_open(const char *path, const bhl_rec_header *h, char *err, size_t errlen)
+{
+    bhl_recorder *r = calloc(1, sizeof *r);
+    if (!r) {
+        set_err(err, errlen, "%s: out of memory", path);
+        return NULL;
+    }
+    snprintf(r->path, sizeof r->path, "%s", path);
+    r->fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (r->fd < 0) {
+        set_err(err, errlen, "%s: cannot create: %s", path, strerror(errno));
+        free(r);
+        return NULL;
+    }
+    uint8_t b[BHL_REC_HEADER_SIZE];
+    encode_header(h, b);
+    if (write_all(r->fd, b, sizeof b) != 0) {
+        set_err(err, errlen, "%s: cannot write the header: %s", path, strerror(errno));
+        close(r->fd);
+        free(r);
+        return NULL;
+    }
+    return r;
+}
+
+int bhl_recorder_flush(bhl_recorder *r)
+{
+    if (r->error[0]) return BHL_EIO;
+    if (r->used == 0) return BHL_OK;
+    if (write_all(r->fd, r->buf, r->used) != 0) {
+        snprintf(r->error, sizeof r->error, "%s: write failed: %s", r->path, strerror(errno));
+        return BHL_EIO;
+    }
+    r->used = 0;
+    return BHL_OK;
+}
+
+/* one record into the buffer (flushing first when it is full) */
+static int append(bhl_recorder *r, int type, unsigned flags, uint64_t step, uint32_t seq,
+                  uint32_t buttons, const bhl_controls *u, int64_t wall_ns, uint32_t extra)
+{
+    if (r->error[0]) return BHL_EIO;
+    if (r->used + BHL_REC_RECORD_SIZE > sizeof r->buf && bhl_recorder_flush(r) != BHL_OK)
+        return BHL_EIO;
+    uint8_t *b = r->buf + r->used;
+    memset(b, 0, BHL_REC_RECORD_SIZE);
+    b[R_TYPE] = (uint8_t)type;
+    b[R_FLAGS] = (uint8_t)flags;
+    bhl_put_u32(b + R_INDEX, (uint32_t)r->count);
+    bhl_put_u64(b + R_STEP, step);
+    bhl_put_u32(b + R_SEQ, seq);
+    bhl_put_u32(b + R_BUTTONS, buttons);
+    if (u) {
+        bhl_put_f64(b + R_THROTTLE, u->throttle);
+        bhl_put_f64(b + R_SPOOL_LIFT, u->spool_lift);
+        bhl_put_f64(b + R_SPOOL_BUCKET, u->spool_bucket);
+    }
+    bhl_put_u64(b + R_WALL, (uint64_t)(wall_ns > 0 ? wall_ns : 0));
+    bhl_put_u32(b + R_EXTRA, extra);
+    bhl_put_u32(b + R_CRC, bhl_crc32(0, b, R_CRC));
+    r->used += BHL_REC_RECORD_SIZE;
+    r->count++;
+    return BHL_OK;
+}
+
+int bhl_recorder_control(bhl_recorder *r, uint64_t step, const bhl_controls *u, uint32_t seq,
+                         uint32_t buttons, unsigned flags, int64_t wall_ns)
+{
+    return append(r, BHL_REC_CONTROL, flags & (BHL_REC_F_WATCHDOG | BHL_REC_F_INPUT), step, seq,
+                  buttons, u, wall_ns, 0);
+}
+
+int bhl_recorder_event(bhl_recorder *r, int type, uint64_t step, int64_t wall_ns)
+{
+    if (type != BHL_REC_RESET && type != BHL_REC_PAUSE && type != BHL_REC_RESUME) return BHL_EINVAL;
+    return append(r, type, 0, step, 0, 0, NULL, wall_ns, 0);
+}
+
+int bhl_recorder_hash(bhl_recorder *r, uint64_t step, uint32_t hash, int64_t wall_ns)
+{
+    return append(r, BHL_REC_HASH, 0, step, hash, 0, NULL, wall_ns, 0);
+}
+
+uint64_t bhl_recorder_count(const bhl_recorder *r)
+{
+    return r->count;
+}
+
+const char *bhl_recorder_error(const bhl_recorder *r)
+{
+    return r->error;
+}
+
+int bhl_recorder_close(bhl_recorder *r, uint64_t final_step, int64_t wall_ns)
+{
+    if (!r) return BHL_OK;
+    int rc = append(r, BHL_REC_END, 0, final_step, 0, 0, NULL, wall_ns, (uint32_t)r->count);
+    if (rc == BHL_OK) rc = bhl_recorder_flush(r);
+    if (rc == BHL_OK && fsync(r->fd) != 0 && errno != EINVAL && errno != EROFS) rc = BHL_EIO;
+    if (close(r->fd) != 0 && rc == BHL_OK) rc = BHL_EIO;
+    free(r);
+    return rc;
+}
+
+void bhl_recorder_abandon(bhl_recorder *r)
+{
+    if (!r) return;
+    bhl_recorder_flush(r);
+    close(r->fd);
+    free(r);
+}
+
+/* ---------------------------------------------------------------- reading */
+
+struct bhl_replay {
+    bhl_rec_header h;
+    size_t n;          /* events */
+    bhl_rec_event *ev; /* n events, the END excluded */
+    uint64_t steps;    /* END's step (or the last event's when salvaged) */
+    char note[256];    /* why the tail was cut (salvage) */
+    /* playing */
+    size_t next;
+    uint64_t at;
+    bhl_controls u;
+    uint32_t seq;
+};
+
+bhl_replay_opts bhl_replay_default_opts(void)
+{
+    bhl_replay_opts o;
+    o.salvage = 0;
+    o.max_bytes = (size_t)1 << 30; /* 1 GiB: ~4.7 h of 1 kHz control changes */
+    return o;
+}
+
+/* the whole file into memory, at most max bytes */
+static uint8_t *read_file(const char *path, size_t max, size_t *len, char *err, size_t errlen)
+{
+    int fd = open(path, O_RDONLY | O_CLOEXEC);
+    if (fd < 0) {
+        set_err(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        return NULL;
+    }
+    struct stat st;
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        set_err(err, errlen, "%s: not a regular file", path);
+        close(fd);
+        return NULL;
+    }
+    if ((uint64_t)st.st_size > (uint64_t)max) {
+        set_err(err, errlen, "%s: too large (%lld bytes, limit %zu)", path, (long long)st.st_size,
+                max);
+        close(fd);
+        return NULL;
+    }
+    size_t size = (size_t)st.st_size;
+    uint8_t *buf = malloc(size ? size : 1);
+    if (!buf) {
+        set_err(err, errlen, "%s: out of memory", path);
+        close(fd);
+        return NULL;
+    }
+    size_t got = 0;
+    while (got < size) {
+        ssize_t k = read(fd, buf + got, size - got);
+        if (k < 0 && errno == EINTR) continue;
+        if (k <= 0) break;
+        got += (size_t)k;
+    }
+    close(fd);
+    *len = got;
+    return buf;
+}
+
+static int all_zero(const uint8_t *p, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        if (p[i]) return 0;
+    return 1;
+}
+
+static int is_hex(const uint8_t *p, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!((p[i] >= '0' && p[i] <= '9') || (p[i] >= 'a' && p[i] <= 'f'))) return 0;
+    return 1;
+}
+
+/* validate and decode the header: 0, or -1 with the reason */
+static int decode_header(const uint8_t *b, size_t len, bhl_rec_header *h, char *why, size_t n)
+{
+    if (len == 0) {
+        snprintf(why, n, "empty file (not a recording)");
+        return -1;
+    }
+    if (memcmp(b, MAGIC, len < 8 ? len : 8) != 0) {
+        snprintf(why, n, "not a bhlsim recording (bad magic)");
+        return -1;
+    }
+    if (len < 12) {
+        snprintf(why, n, "truncated header (%zu of %d bytes)", len, BHL_REC_HEADER_SIZE);
+        return -1;
+    }
+    uint32_t version = bhl_get_u32(b + H_VERSION);
+    if (version != BHL_REC_VERSION) {
+        snprintf(why, n, "recording version %u is not supported (this build reads version %d)",
+                 version, BHL_REC_VERSION);
+        return -1;
+    }
+    if (len < BHL_REC_HEADER_SIZE) {
+        snprintf(why, n, "truncated header (%zu of %d bytes)", len, BHL_REC_HEADER_SIZE);
+        return -1;
+    }
+    if (bhl_get_u32(b + H_CRC) != bhl_crc32(0, b, H_CRC)) {
+        snprintf(why, n, "corrupt header (CRC mismatch)");
+        return -1;
+    }
+    if (bhl_get_u32(b + H_HEADER_SIZE) != BHL_REC_HEADER_SIZE ||
+        bhl_get_u32(b + H_RECORD_SIZE) != BHL_REC_RECORD_SIZE) {
+        snprintf(why, n, "header: unexpected header or record size");
+        return -1;
+    }
+    memset(h, 0, sizeof *h);
+    h->hash_interval = bhl_get_u32(b + H_HASH_INTERVAL);
+    if (!is_hex(b + H_SHA, 64)) {
+        snprintf(why, n, "header: machine sha256 is not 64 lowercase hex digits");
+        return -1;
+    }
+    memcpy(h->machine_sha256, b + H_SHA, 64);
+    h->machine_sha256[64] = '\0';
+    for (int i = 0; i < 31 && b[H_NAME + i]; i++)
+        h->machine_name[i] =
+            (b[H_NAME + i] >= 32 && b[H_NAME + i] < 127) ? (char)b[H_NAME + i] : '?';
+    bhl_sim_init *in = &h->init;
+    in->step = bhl_get_f64(b + H_STEP);
+    in->lift_ext = bhl_get_f64(b + H_LIFT);
+    in->bucket_ext = bhl_get_f64(b + H_BUCKET);
+    in->payload_kg = bhl_get_f64(b + H_PAYLOAD);
+    in->engine_speed = bhl_get_f64(b + H_ENGINE);
+    in->solver.rtol = bhl_get_f64(b + H_RTOL);
+    in->solver.atol_pressure = bhl_get_f64(b + H_ATOL_P);
+    in->solver.atol_speed = bhl_get_f64(b + H_ATOL_W);
+    in->solver.restart_interval = bhl_get_f64(b + H_RESTART);
+    uint64_t max_steps = bhl_get_u64(b + H_MAX_STEPS);
+    in->mech.friction = b[H_FRICTION];
+    in->mech.stops = b[H_STOPS];
+    in->mech.gravity = b[H_GRAVITY];
+    h->n_bodies = bhl_get_u16(b + H_N_BODIES);
+    h->n_pins = bhl_get_u16(b + H_N_PINS);
+    h->start_unix_ns = bhl_get_u64(b + H_START);
+    h->watchdog_s = bhl_get_f64(b + H_WATCHDOG);
+    h->holder_timeout_s = bhl_get_f64(b + H_HOLDER);
+    double v[] = {in->step,
+                  in->lift_ext,
+                  in->bucket_ext,
+                  in->payload_kg,
+                  in->engine_speed,
+                  in->solver.rtol,
+                  in->solver.atol_pressure,
+                  in->solver.atol_speed,
+                  in->solver.restart_interval,
+                  h->watchdog_s,
+                  h->holder_timeout_s};
+    for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
+        if (!isfinite(v[i])) {
+            snprintf(why, n, "header: a non-finite initial-condition value");
+            return -1;
+        }
+    if (!(in->step > 0 && in->step <= 1.0)) {
+        snprintf(why, n, "header: step %g s is out of range (0, 1]", in->step);
+        return -1;
+    }
+    if (h->hash_interval < 1 || h->hash_interval > MAX_HASH_INTERVAL) {
+        snprintf(why, n, "header: hash interval %u is out of range [1, %u]", h->hash_interval,
+                 MAX_HASH_INTERVAL);
+        return -1;
+    }
+    if (max_steps > (uint64_t)1 << 40 || b[H_FRICTION] > 1 || b[H_STOPS] > 1 || b[H_GRAVITY] > 1 ||
+        b[H_GRAVITY + 1] != 0 || h->n_bodies > BHL_MAX_BODIES || h->n_pins > BHL_MAX_JOINTS ||
+        !all_zero(b + H_RESERVED, H_CRC - H_RESERVED)) {
+        snprintf(why, n, "header: a field is out of range or a reserved byte is set");
+        return -1;
+    }
+    in->solver.max_steps = (long)max_steps;
+    return 0;
+}
+
+/* validate and decode record i at b: 0, or -1 with the reason */
+static int decode_record(const uint8_t *b, size_t i, uint64_t prev_step, bhl_rec_event *e,
+                         char *why, size_t n)
+{
+    if (bhl_get_u32(b + R_CRC) != bhl_crc32(0, b, R_CRC)) {
+        snprintf(why, n, "corrupt (CRC mismatch)");
+        return -1;
+    }
+    if (bhl_get_u32(b + R_INDEX) != (uint32_t)i) {
+        snprintf(why, n, "out of order (index %u, expected %zu): records missing or moved",
+                 bhl_get_u32(b + R_INDEX), i);
+        return -1;
+    }
+    memset(e, 0, sizeof *e);
+    e->type = b[R_TYPE];
+    e->flags = b[R_FLAGS];
+    e->step = bhl_get_u64(b + R_STEP);
+    e->seq = bhl_get_u32(b + R_SEQ);
+    e->buttons = bhl_get_u32(b + R_BUTTONS);
+    e->u.throttle = bhl_get_f64(b + R_THROTTLE);
+    e->u.spool_lift = bhl_get_f64(b + R_SPOOL_LIFT);
+    e->u.spool_bucket = bhl_get_f64(b + R_SPOOL_BUCKET);
+    e->wall_ns = bhl_get_u64(b + R_WALL);
+    uint32_t extra = bhl_get_u32(b + R_EXTRA);
+    if (e->type < BHL_REC_CONTROL || e->type > BHL_REC_END) {
+        snprintf(why, n, "unknown record type %u", e->type);
+        return -1;
+    }
+    if (bhl_get_u16(b + R_RESERVED) != 0 ||
+        (e->flags & ~(unsigned)(BHL_REC_F_WATCHDOG | BHL_REC_F_INPUT)) != 0) {
+        snprintf(why, n, "reserved bits set");
+        return -1;
+    }
+    if (e->step < prev_step || e->step > MAX_STEP_INDEX) {
+        snprintf(why, n, "step %llu goes backwards or is out of range",
+                 (unsigned long long)e->step);
+        return -1;
+    }
+    if (e->type == BHL_REC_CONTROL) {
+        if (!isfinite(e->u.throttle) || !isfinite(e->u.spool_lift) ||
+            !isfinite(e->u.spool_bucket)) {
+            snprintf(why, n, "non-finite control value");
+            return -1;
+        }
+        if (!(e->u.throttle >= 0 && e->u.throttle <= 1) || e->buttons & ~0x7u || extra != 0) {
+            snprintf(why, n, "control value out of range");
+            return -1;
+        }
+    } else {
+        /* other types carry no controls or buttons */
+        int hash = e->type == BHL_REC_HASH;
+        if (!all_zero(b + R_BUTTONS, R_WALL - R_BUTTONS) || e->flags || (!hash && e->seq != 0) ||
+            (e->type == BHL_REC_END ? extra != (uint32_t)i : extra != 0)) {
+            snprintf(why, n, "fields set that a record of type %u does not have", e->type);
+            return -1;
+        }
+        if (hash) {
+            e->hash = e->seq;
+            e->seq = 0;
+        }
+    }
+    return 0;
+}
+
+bhl_replay *bhl_replay_open(const char *path, const bhl_replay_opts *o, char *err, size_t errlen)
+{
+    bhl_replay_opts def = bhl_replay_default_opts();
+    if (!o) o = &def;
+    size_t len = 0;
+    uint8_t *buf = read_file(path, o->max_bytes, &len, err, errlen);
+    if (!buf) return NULL;
+    bhl_replay *r = bhl_replay_open_mem(path, buf, len, o, err, errlen);
+    free(buf);
+    return r;
+}
+
+bhl_replay *bhl_replay_open_mem(const char *path, const uint8_t *buf, size_t len,
+                                const bhl_replay_opts *o, char *err, size_t errlen)
+{
+    bhl_replay_opts def = bhl_replay_default_opts();
+    if (!o) o = &def;
+    if (len > o->max_bytes) {
+        set_err(err, errlen, "%s: too large (%zu bytes, limit %zu)", path, len, o->max_bytes);
+        return NULL;
+    }
+    bhl_replay *r = calloc(1, sizeof *r);
+    char why[200];
+    if (!r) {
+        set_err(err, errlen, "%s: out of memory", path);
+        return NULL;
+    }
+    if (decode_header(buf, len, &r->h, why, sizeof why) != 0) {
+        set_err(err, errlen, "%s: %s", path, why);
+        goto fail;
+    }
+    size_t body = len - BHL_REC_HEADER_SIZE;
+    size_t whole = body / BHL_REC_RECORD_SIZE, partial = body % BHL_REC_RECORD_SIZE;
+    r->ev = malloc((whole ? whole : 1) * sizeof *r->ev);
+    if (!r->ev) {
+        set_err(err, errlen, "%s: out of memory", path);
+        goto fail;
+    }
+    /* records until the END, the first bad one or the end of the file */
+    int ended = 0, have_control0 = 0;
+    uint64_t prev = 0, last_hash = 0;
+    size_t i;
+    why[0] = '\0';
+    for (i = 0; i < whole; i++) {
+        const uint8_t *b = buf + BHL_REC_HEADER_SIZE + i * BHL_REC_RECORD_SIZE;
+        bhl_rec_event e;
+        if (decode_record(b, i, prev, &e, why, sizeof why) != 0) break;
+        if (ended) {
+            snprintf(why, sizeof why, "data after the end record");
+            break;
+        }
+        /* a state hash opens the file and recurs every hash_interval steps at most, which
+         * also bounds how far a (hostile) record can jump ahead */
+        if (i == 0 && !(e.type == BHL_REC_HASH && e.step == 0)) {
+            snprintf(why, sizeof why, "the first record must be the initial state's hash");
+            break;
+        }
+        if (e.step - last_hash > r->h.hash_interval) {
+            snprintf(why, sizeof why, "step %llu: more than %u steps after the last state hash",
+                     (unsigned long long)e.step, r->h.hash_interval);
+            break;
+        }
+        if (e.type == BHL_REC_HASH) last_hash = e.step;
+        /* the controls of step 0 come before anything at a later step */
+        if (e.type == BHL_REC_CONTROL && e.step == 0) have_control0 = 1;
+        if (e.step > 0 && !have_control0) {
+            snprintf(why, sizeof why, "no controls for step 0");
+            break;
+        }
+        prev = e.step;
+        if (e.type == BHL_REC_END) {
+            ended = 1;
+            r->steps = e.step;
+            continue;
+        }
+        r->ev[r->n++] = e;
+    }
+    /* what ended the file: a clean END, or a truncation or corruption */
+    if (!why[0] && (!ended || partial)) {
+        uint64_t last = r->n ? r->ev[r->n - 1].step : 0;
+        if (partial && ended)
+            snprintf(why, sizeof why, "%zu bytes after the end record", partial);
+        else if (partial)
+            snprintf(why, sizeof why,
+                     "truncated: a partial record (%zu bytes) after step %llu; the recorder did "
+                     "not close cleanly",
+                     partial, (unsigned long long)last);
+        else
+            snprintf(why, sizeof why,
+                     "truncated: no end record after step %llu; the recorder did not close "
+                     "cleanly",
+                     (unsigned long long)last);
+    }
+    if (why[0]) {
+        char msg[400];
+        snprintf(msg, sizeof msg, "record %zu (byte %zu): %s", i,
+                 (size_t)BHL_REC_HEADER_SIZE + i * BHL_REC_RECORD_SIZE, why);
+        if (!o->salvage) {
+            set_err(err, errlen, "%s: %s", path, msg);
+            goto fail;
+        }
+        snprintf(r->note, sizeof r->note, "%s", msg);
+    }
+    if (!ended) {
+        /* salvaged: it covers up to its last intact record */
+        r->steps = r->n ? r->ev[r->n - 1].step : 0;
+    }
+    if (!have_control0) {
+        set_err(err, errlen, "%s: no controls for step 0%s%s", path, r->note[0] ? ": " : "",
+                r->note);
+        goto fail;
+    }
+    bhl_replay_rewind(r);
+    return r;
+fail:
+    bhl_replay_close(r);
+    return NULL;
+}
+
+void bhl_replay_close(bhl_replay *r)
+{
+    if (!r) return;
+    free(r->ev);
+    free(r);
+}
+
+const bhl_rec_header *bhl_replay_header(const bhl_replay *r)
+{
+    return &r->h;
+}
+
+const char *bhl_replay_salvage_note(const bhl_replay *r)
+{
+    return r->note;
+}
+
+size_t bhl_replay_count(const bhl_replay *r)
+{
+    return r->n;
+}
+
+const bhl_rec_event *bhl_replay_event(const bhl_replay *r, size_t i)
+{
+    return i < r->n ? &r->ev[i] : NULL;
+}
+
+uint64_t bhl_replay_steps(const bhl_replay *r)
+{
+    return r->steps;
+}
+
+int bhl_replay_check_model(const bhl_replay *r, const bhl_model *m, char *err, size_t errlen)
+{
+    if (strcmp(r->h.machine_sha256, m->sha256) != 0) {
+        set_err(err, errlen,
+                "recording of another machine description (sha256 %.12s..., %s is %.12s...)",
+                r->h.machine_sha256, m->path, m->sha256);
+        return BHL_EVERSION;
+    }
+    /* spools within the valve's stroke (the machine saturates beyond it; a recording that
+     * goes there was not made by a server of this machine) */
+    double lim = m->hyd.spool_stroke * (1.0 + 1e-9);
+    for (size_t i = 0; i < r->n; i++) {
+        const bhl_rec_event *e = &r->ev[i];
+        if (e->type == BHL_REC_CONTROL &&
+            (fabs(e->u.spool_lift) > lim || fabs(e->u.spool_bucket) > lim)) {
+            set_err(err, errlen, "record %zu: spool beyond the valve stroke (%g mm)", i,
+                    m->hyd.spool_stroke * 1e3);
+            return BHL_EINVAL;
+        }
+    }
+    return BHL_OK;
+}
+
+void bhl_replay_rewind(bhl_replay *r)
+{
+    r->next = 0;
+    r->at = 0;
+    memset(&r->u, 0, sizeof r->u);
+    r->seq = 0;
+}
+
+int bhl_replay_next(bhl_replay *r, bhl_replay_step *st)
+{
+    memset(st, 0, sizeof *st);
+    st->step = r->at;
+    /* everything at this boundary, in file order */
+    while (r->next < r->n && r->ev[r->next].step == r->at) {
+        const bhl_rec_event *e = &r->ev[r->next++];
+        if (e->type == BHL_REC_HASH) {
+            st->check = 1;
+            st->hash = e->hash;
+        } else if (e->type == BHL_REC_RESET) {
+            st->reset = 1;
+        } else if (e->type == BHL_REC_CONTROL) {
+            r->u = e->u;
+            r->seq = e->seq;
+        }
+    }
+    if (r->at >= r->steps) return 0;
+    st->u = r->u;
+    st->seq = r->seq;
+    r->at++;
+    return 1;
+}
