@@ -2,7 +2,9 @@
  * solution: the large-amplitude period (complete elliptic integral by the AGM), the pivot
  * reaction from the rigid-body equations, energy conservation, and the motion staying in the
  * plane.  Pendulum a is joined (body, chassis), pendulum b (chassis, body): the pin-load sign
- * convention of both orders is checked. */
+ * convention of both orders is checked.  A payload spread in pendulum a (as in a bucket)
+ * checks the combined mass, COG and inertia (parallel axes, computed here) through the
+ * period and the reported bucket COG. */
 #include "bhl/bhl.h"
 #include "bhl/mech.h"
 #include "check.h"
@@ -92,6 +94,67 @@ static int run(double h, run_result *r)
     return 0;
 }
 
+/* pendulum a carries a payload (its "bucket"): period from the combined properties */
+static void payload_run(void)
+{
+    const double mp = 80, pc[2] = {0.3, 0.15}, ip[3] = {0.02, 0.03, 0.04}; /* kg, m, m^2 */
+    const double h = 1e-3, g = 9.81;
+    bhl_model *m = calloc(1, sizeof *m);
+    pendulum_model(m, MASS, IZZ, DIST, THETA0);
+    m->mech.bucket_body = 0;
+    m->mech.payload_cog[0] = pc[0], m->mech.payload_cog[1] = pc[1];
+    for (int k = 0; k < 3; k++) m->mech.payload_inertia[k] = ip[k];
+    /* combined COG and inertia about the pivot, from the initial pose */
+    const bhl_body *b = &m->mech.bodies[0];
+    double c = cos(b->angle), s = sin(b->angle);
+    double rg[2] = {b->cog[0], b->cog[1]};
+    double rp[2] = {rg[0] + c * pc[0] - s * pc[1], rg[1] + s * pc[0] + c * pc[1]};
+    double mt = MASS + mp,
+           rc[2] = {(MASS * rg[0] + mp * rp[0]) / mt, (MASS * rg[1] + mp * rp[1]) / mt};
+    double io =
+        IZZ + MASS * (rg[0] * rg[0] + rg[1] * rg[1]) + mp * (ip[2] + rp[0] * rp[0] + rp[1] * rp[1]);
+    double dc = hypot(rc[0], rc[1]), amp = atan2(rc[0], -rc[1]);
+    double t_exact = 2 * M_PI * sqrt(io / (mt * g * dc)) / agm(1, cos(amp / 2));
+    char err[BHL_ERRLEN];
+    bhl_mech *mc = bhl_mech_create(m, 0, 0, mp, h, NULL, err, sizeof err);
+    CHECK(mc != NULL);
+    if (!mc) {
+        fprintf(stderr, "%s\n", err);
+        free(m);
+        return;
+    }
+    const bhl_mech_output *o = bhl_mech_out(mc);
+    CHECK_NEAR(o->bucket_cog[0], rc[0], 1e-12);
+    CHECK_NEAR(o->bucket_cog[1], rc[1], 1e-12);
+    bhl_mech_input in = {0};
+    double w_prev = 0, t_turn[8], cog_r = 0, ke = 0;
+    int n_turn = 0;
+    for (long n = 0; n < lround(10.0 / h); n++) {
+        CHECK(bhl_mech_step(mc, &in) == BHL_OK);
+        double w = o->vel[0][2];
+        /* turning points of the swing from - to + angular velocity, interpolated */
+        if (w_prev < 0 && w >= 0 && n_turn < 8) t_turn[n_turn++] = o->t - h * w / (w - w_prev);
+        w_prev = w;
+        /* the combined COG circles the pivot; the kinetic energy is 1/2 I_O w^2 (body b swings
+         * too: its share is that of a plain pendulum) */
+        cog_r = fmax(cog_r, fabs(hypot(o->bucket_cog[0], o->bucket_cog[1]) - dc));
+        double io_b = IZZ + MASS * DIST * DIST, wb = o->vel[1][2];
+        ke = fmax(ke, fabs(o->kinetic_energy - 0.5 * io * w * w - 0.5 * io_b * wb * wb));
+    }
+    CHECK(n_turn >= 3);
+    double t_meas = n_turn >= 2 ? (t_turn[n_turn - 1] - t_turn[0]) / (n_turn - 1) : 0;
+    fprintf(stderr,
+            "payload pendulum: period %.6f s (from combined properties %.6f, rel %.2e); bucket "
+            "COG radius off by %.1e m; kinetic energy off 1/2 I_O w^2 by %.1e J\n",
+            t_meas, t_exact, fabs(t_meas - t_exact) / t_exact, cog_r, ke);
+    CHECK_REL(t_meas, t_exact, 1e-4);
+    /* both within the pivot's drift (omega h)^2 r / (2 ERP) ~ 1e-5 m */
+    CHECK(cog_r < 2e-5);
+    CHECK(ke < 1e-4 * mt * g * dc);
+    bhl_mech_destroy(mc);
+    free(m);
+}
+
 int main(void)
 {
     const double g = 9.81, io = IZZ + MASS * DIST * DIST;
@@ -116,5 +179,6 @@ int main(void)
     /* first order in h: halving the step halves the reaction and energy errors */
     CHECK_RANGE(r1.r_err / r2.r_err, 1.6, 2.4);
     CHECK_RANGE(r1.de / r2.de, 1.6, 2.4);
+    payload_run();
     return CHECK_DONE();
 }
