@@ -14,3 +14,6 @@ bhl_tool(meshgen meshgen.c)
 bhl_tool(bench_run bench_run.c)
 bhl_tool(kinematics kinematics.c)
 bhl_tool(bench_mech bench_mech.c)
+
+# net: real-time behaviour of the UDP server (fake or real machine)
+bhl_tool(bench_serve bench_serve.c)

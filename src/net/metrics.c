@@ -1,7 +1,10 @@
 /* metrics.c: operator metrics (see metrics.h) */
 #include "net/metrics.h"
 
+#include "bhl/hydraulics.h"
+
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 bhl_metrics_opts bhl_metrics_default_opts(void)
@@ -32,6 +35,26 @@ void bhl_metrics_config_from_model(bhl_metrics_config *c, const bhl_model *m, do
 void bhl_metrics_config_design(bhl_metrics_config *c, const bhl_statics *s)
 {
     for (int i = 0; i < c->n_pins; i++) c->design_force[i] = hypot(s->pin[i][0], s->pin[i][1]);
+}
+
+int bhl_metrics_design_case(const bhl_model *m, double bucket_ext, double payload_kg,
+                            bhl_statics *s, char *err, size_t errlen)
+{
+    if (m->mech.n_bodies == 0) {
+        snprintf(err, errlen, "no mechanism: no static design loads");
+        return -1;
+    }
+    bhl_relief_point rp;
+    bhl_pose poses[BHL_MAX_BODIES];
+    if (bhl_relief_operating_point(m, &rp) != 0) {
+        snprintf(err, errlen, "no relief operating point: no static design loads");
+        return -1;
+    }
+    if (bhl_kin_solve(m, m->hyd.lift.stroke, bucket_ext, NULL, poses, err, errlen) != 0) return -1;
+    return bhl_kin_statics_design(m, poses, payload_kg, rp.p_inlet * m->hyd.lift.area_head, s, err,
+                                  errlen) == 0
+               ? 0
+               : -1;
 }
 
 void bhl_metrics_init(bhl_metrics *mt, const bhl_metrics_config *c)

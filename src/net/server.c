@@ -52,7 +52,7 @@ struct bhl_server {
     /* state sending */
     uint32_t state_seq;
     int64_t period_ns, min_interval_ns;
-    int64_t next_periodic_ns, last_send_ns;
+    int64_t next_periodic_ns, last_reply_ns;
     int dirty; /* an applied input not yet reflected in a sent state */
     int64_t dirty_recv_ns, dirty_apply_ns;
     /* a refused client gets an occasional BUSY state */
@@ -266,11 +266,19 @@ bhl_server *bhl_server_create(const bhl_model *m, const bhl_machine *mc, const b
     bhl_core_opts co = {(int64_t)llround(o->watchdog_s * NS),
                         (int64_t)llround(o->holder_timeout_s * NS)};
     bhl_core_init(&s->core, &co, &m->op, s->start_ns);
+    /* metrics: as given, or from the model with the thesis' design case when it has one */
     bhl_metrics_config mcfg;
-    if (metrics)
+    if (metrics) {
         mcfg = *metrics;
-    else
+    } else {
         bhl_metrics_config_from_model(&mcfg, m, mc->step_s, mc->n_pins);
+        bhl_statics design;
+        char why[256];
+        if (init && m->mech.n_joints == mc->n_pins &&
+            bhl_metrics_design_case(m, init->bucket_ext, init->payload_kg, &design, why,
+                                    sizeof why) == 0)
+            bhl_metrics_config_design(&mcfg, &design);
+    }
     bhl_metrics_init(&s->metrics, &mcfg);
     bhl_hist_init(&s->st.jitter, 1e-6);
     bhl_hist_init(&s->st.work, 1e-6);
@@ -513,7 +521,8 @@ static int tick(bhl_server *s, int64_t wake, int64_t ideal)
     }
     if (cmd.holder) {
         int64_t t = now_ns();
-        int reply = s->o.state_on_input && s->dirty && t - s->last_send_ns >= s->min_interval_ns;
+        /* the cap spaces replies among themselves: a periodic state never delays one */
+        int reply = s->o.state_on_input && s->dirty && t - s->last_reply_ns >= s->min_interval_ns;
         int periodic = ideal >= s->next_periodic_ns;
         if (reply || periodic) {
             send_state(s, &cmd, &s->core.holder, s->core.holder_id, BHL_SESSION_HOLDER);
@@ -523,7 +532,7 @@ static int tick(bhl_server *s, int64_t wake, int64_t ideal)
                 bhl_hist_add(&s->st.apply_latency, (double)(sent - s->dirty_apply_ns) / NS);
                 s->dirty = 0;
             }
-            s->last_send_ns = sent;
+            if (reply) s->last_reply_ns = sent;
             /* the next periodic state one period after this one (on the ideal schedule) */
             s->next_periodic_ns =
                 periodic ? s->next_periodic_ns + s->period_ns : ideal + s->period_ns;

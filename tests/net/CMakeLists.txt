@@ -9,3 +9,5 @@ set_tests_properties(test_net_server PROPERTIES TIMEOUT 60)
 # every allocation of the library's code in this program passes through the test's counters
 bhl_test(test_net_alloc SOURCES test_net_alloc.c LABELS net)
 target_link_options(test_net_alloc PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
+# the server driving the real co-simulation; its recording replays bit-exactly
+bhl_test(test_net_sim SOURCES test_net_sim.c LABELS net)
