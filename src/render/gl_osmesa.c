@@ -563,6 +563,17 @@ int bhl_gl_create(const bhl_gl_opts *o, bhl_gl **out, char *err, size_t errlen)
     g->samples = o->aa == BHL_AA_NONE ? 1 : o->samples;
     g->cull = o->cull;
 
+    /* Mesa's OSMesa crashes inside OSMesaCreateContextAttribs when GALLIUM_DRIVER names a
+     * driver it cannot load (measured: "bogus", "swrast", "zink"), so refuse those here */
+    const char *drv = getenv("GALLIUM_DRIVER");
+    if (drv && strcmp(drv, "llvmpipe") != 0 && strcmp(drv, "softpipe") != 0) {
+        snprintf(err, errlen,
+                 "OSMesa: GALLIUM_DRIVER=%s cannot drive off-screen rendering (llvmpipe or "
+                 "softpipe only); unset it",
+                 drv);
+        free(g);
+        return BHL_EUNAVAIL;
+    }
     /* a core-profile context; every buffer we draw into is a framebuffer object */
     const int attribs[] = {OSMESA_FORMAT,
                            OSMESA_RGBA,

@@ -79,12 +79,14 @@ int bhl_video_encode(const char *dir, const bhl_video_opts *o, char *err, size_t
     snprintf(crf, sizeof crf, "%d", o->crf);
     const char *prog = o->ffmpeg ? o->ffmpeg : "ffmpeg";
 
-    /* odd sizes are padded to even ones (yuv420p halves the chroma) */
+    /* stop at the first bad frame (-xerror); odd sizes are padded to even ones (yuv420p halves
+     * the chroma) */
     char *argv[] = {(char *)prog,
                     "-hide_banner",
                     "-nostdin",
                     "-loglevel",
                     "error",
+                    "-xerror",
                     "-y",
                     "-framerate",
                     fps,

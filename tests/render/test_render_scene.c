@@ -1,4 +1,4 @@
-/* test_scene.c: the GL-free scene against independent geometry: body transforms against the
+/* test_render_scene.c: the GL-free scene against independent geometry: body transforms against the
  * kinematics' own pin positions, mirrored members, the camera (target at the image centre,
  * envelope inside the frame and touching its margin), shadows, the screen rectangle (contains
  * every vertex and its shadow), materials, and the machine's stored view envelope against a
