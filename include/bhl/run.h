@@ -51,7 +51,7 @@ typedef struct bhl_run_result {
     double max_lift_head_flow; /* m^3/s */
     double final_engine_torque; /* N m */
     double final_pump_pressure; /* Pa */
-    double system_pressure;  /* main relief at full pump flow (design statics), Pa */
+    double system_pressure;  /* of the static design loads (machine description), Pa */
     int n_pins;
     int pin_joint[BHL_MAX_JOINTS];   /* joint index of each pin */
     double pin_static[BHL_MAX_JOINTS];/* N */

@@ -86,6 +86,16 @@ static void inputs_at(const bhl_circuit *c, double t, double *thr, double *xl, d
     cx[1] = c->u0.x_bucket + c->u0.v_bucket * (t - c->t0);
 }
 
+/* engine torque at speed w and throttle thr against the pump's torque tp: at low idle the
+ * governor holds the speed (§2.1: speed saturated at low idle), the engine then supplying the
+ * pump's torque, up to its full-throttle torque there */
+static double engine_torque(const bhl_engine *e, double w, double thr, double tp)
+{
+    double te = bhl_engine_torque(e, w, thr);
+    if (w <= e->low_idle && te < tp) te = fmin(tp, bhl_engine_full_torque(e, w));
+    return te;
+}
+
 /* one valve section's element flows */
 static void section_flows(const bhl_hydraulics *h, const bhl_valve_section *s, int k, double x,
                           double p_in, double p_gal, double p_next, double p_a, double p_b,
@@ -137,8 +147,8 @@ static void compute_flows(const bhl_circuit *c, double t, const double *y, flows
     /* engine and pump, eq. 2.1-2.4 */
     double w = y[S_SPEED];
     double dp_pump = p[BHL_N_PUMP] - pt;
-    F->engine_torque = bhl_engine_torque(&h->engine, w, thr);
     F->pump_torque = bhl_pump_torque(&h->pump, dp_pump);
+    F->engine_torque = engine_torque(&h->engine, w, thr, F->pump_torque);
     F->pump_disp = h->pump.displacement * w;
     F->pump_leak = h->pump.k_leak * dp_pump;
     F->pump_out = F->pump_disp - F->pump_leak;
@@ -269,7 +279,8 @@ static int quad(double t, const double *y, double *qdot, void *user)
     double relief = bhl_pvalve_flow(&h->main_relief, o, fl, p[BHL_N_INLET] - pt);
     qdot[Q_RELIEF] = relief;
     qdot[Q_E_RELIEF] = relief * (p[BHL_N_INLET] - pt);
-    qdot[Q_W_ENGINE] = bhl_engine_torque(&h->engine, w, thr) * w;
+    double tp = bhl_pump_torque(&h->pump, p[BHL_N_PUMP] - pt);
+    qdot[Q_W_ENGINE] = engine_torque(&h->engine, w, thr, tp) * w;
     const bhl_cylinder *cyl[4] = {&h->lift, &h->lift, &h->bucket, &h->bucket};
     static const int port[4] = {BHL_N_LIFT_A, BHL_N_LIFT_B, BHL_N_BUCKET_A, BHL_N_BUCKET_B};
     double arv = 0, acv = 0;

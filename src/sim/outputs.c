@@ -176,6 +176,7 @@ struct bhl_outputs {
     double pin_peak[BHL_MAX_JOINTS], pin_peak_t[BHL_MAX_JOINTS];
     /* static design loads (thesis eq. 5.1-5.3) */
     bhl_relief_point rp;
+    double p_system; /* of the design case, Pa */
     bhl_statics design;
     int have_design;
     bhl_metrics metrics;
@@ -218,9 +219,12 @@ bhl_outputs *bhl_outputs_create(const bhl_model *m, const bhl_scenario *sc, cons
      * bucket cylinder at its initial length, the scenario's payload */
     bhl_pose poses[BHL_MAX_BODIES];
     char msg[256];
-    if (bhl_relief_operating_point(m, &o->rp) == 0 &&
-        bhl_kin_solve(m, m->hyd.lift.stroke, sc->bucket_ext, NULL, poses, msg, sizeof msg) == 0 &&
-        bhl_kin_statics_design(m, poses, sc->payload_kg, o->rp.p_inlet * m->hyd.lift.area_head,
+    /* system pressure: the machine description's (thesis: 227 bar); the relief operating
+     * point the circuit's laws give is reported beside it */
+    if (bhl_relief_operating_point(m, &o->rp) != 0) o->rp.p_inlet = NAN;
+    o->p_system = m->mech.design_pressure;
+    if (bhl_kin_solve(m, m->hyd.lift.stroke, sc->bucket_ext, NULL, poses, msg, sizeof msg) == 0 &&
+        bhl_kin_statics_design(m, poses, sc->payload_kg, o->p_system * m->hyd.lift.area_head,
                                &o->design, msg, sizeof msg) == 0)
         o->have_design = 1;
     bhl_metrics_config mc;
@@ -328,6 +332,9 @@ static int write_summary(bhl_outputs *o, const bhl_run_result *res, const char *
     fprintf(f, "  \"final_engine_speed_rpm\": %.4f,\n", so->hyd->engine_speed * RPM);
     fprintf(f, "  \"final_lift_extension_mm\": %.4f,\n", so->mech->x_lift * 1e3);
     fprintf(f, "  \"system_pressure_bar\": %.4f,\n", res->system_pressure / 1e5);
+    fputs("  \"relief_operating_point_bar\": ", f);
+    jnum(f, "%.4f", o->rp.p_inlet / 1e5);
+    fputs(",\n", f);
     fprintf(f, "  \"realtime_factor\": %.3f,\n  \"wall_time_s\": %.4f,\n", res->realtime_factor,
             res->wall_time);
     /* pins: the thesis' Table 5.1 for every pin */
@@ -356,7 +363,7 @@ static int write_summary(bhl_outputs *o, const bhl_run_result *res, const char *
     if (o->have_design) {
         fprintf(f, "  \"design_case\": {\"lift_force_kN\": %.3f, \"held_load_kN\": %.3f, "
                    "\"bucket_force_kN\": %.3f},\n",
-                o->rp.p_inlet * m->hyd.lift.area_head / 1e3, o->design.extra_load / 1e3,
+                o->p_system * m->hyd.lift.area_head / 1e3, o->design.extra_load / 1e3,
                 o->design.f_bucket / 1e3);
     }
     /* operator metrics */
@@ -396,7 +403,7 @@ int bhl_outputs_finish(bhl_outputs *o, bhl_run_result *res, int plots, char *err
     res->max_lift_head_flow = o->max_head_flow;
     res->final_engine_torque = so->hyd->engine_torque;
     res->final_pump_pressure = so->hyd->p[BHL_N_PUMP];
-    res->system_pressure = o->have_design ? o->rp.p_inlet : NAN;
+    res->system_pressure = o->p_system;
     res->n_pins = 0;
     for (int j = 0; j < o->m->mech.n_joints; j++) {
         if (!is_pin(o->m, j)) continue;
