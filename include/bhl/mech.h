@@ -24,6 +24,10 @@ typedef struct bhl_mech_opts {
      * implicit damper (a force below breakaway creeps at v = F / slope); 1: the v_th -> 0
      * limit, true stiction (a force below breakaway holds the rod exactly) */
     int stiction;
+    /* added for issue 3: while an end stop is engaged or reached within the step, take this
+     * many sub-steps of h / n (1: off, default).  Eq. 2.21's damper force D v jumps at contact
+     * with a time constant m_eff / D of ~1 ms: the impact peak needs sub-steps to converge */
+    int contact_substeps;
 } bhl_mech_opts;
 
 bhl_mech_opts bhl_mech_default_opts(void);
@@ -46,6 +50,10 @@ typedef struct bhl_mech_output {
     double bucket_cog[2];              /* bucket + payload COG, m */
     double kinetic_energy, potential_energy; /* J */
     int stop_contact;                  /* bit 0: lift at a stop, bit 1: bucket at a stop */
+    /* added for issue 3: pin[] is the step's impulse / h (the load averaged over the step);
+     * pin_peak[] is the sub-step load of largest magnitude within it (= pin without
+     * contact_substeps): the impact peak at the sub-step's resolution, N */
+    double pin_peak[BHL_MAX_JOINTS][2];
 } bhl_mech_output;
 
 /* An actuator whose slider_joint is < 0 is absent (synthetic test linkages): its outputs are

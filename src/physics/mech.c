@@ -47,6 +47,8 @@
 #define MECH_WORLD_ERP 0.5
 /* CFM of the friction row in stiction mode: as stiff as the joints */
 #define MECH_STICTION_CFM MECH_WORLD_CFM
+/* most sub-steps of an exchange step near an end stop */
+#define MECH_MAX_SUBSTEPS 1000
 /* a model's slide axis may differ from the pin-to-pin direction by this, rad */
 #define MECH_AXIS_TOL 1e-9
 /* extension the poses must reproduce at creation, m */
@@ -63,9 +65,10 @@
 #define MECH_BODY_STATE 13
 /* header of the state: step count */
 #define MECH_STATE_HEAD 1
-/* tail: the last step's loads (pins 2 per joint, friction 2, stop 2, contact bits 1) and each
- * cylinder's rate at the start of the previous step (2) */
-#define MECH_STATE_LOADS(nj) (2 * (nj) + 7)
+/* tail: the last step's loads (pins and peak pins 2 + 2 per joint, friction 2, stop 2, contact
+ * bits 1), each
+ * cylinder's rate at the start of the previous (sub)step (2) and that (sub)step's length (1) */
+#define MECH_STATE_LOADS(nj) (4 * (nj) + 8)
 
 /* ---------------------------------------------------------------- ODE, process-wide */
 
@@ -155,6 +158,8 @@ struct bhl_mech {
     dJointFeedback fb[BHL_MAX_JOINTS];
     int reversed[BHL_MAX_JOINTS]; /* ODE node 0 is model body[1] */
     mech_cyl cyl[2];              /* 0 lift, 1 bucket */
+    double h_last;                /* length of the last (sub)step, s */
+    double h_set;                 /* (sub)step the ERP/CFM settings are made for, s */
     double *prev;                 /* state before the step (rollback) */
     double *init;                 /* state at creation (after the warm-up) */
     bhl_mech_output out;
@@ -168,6 +173,7 @@ bhl_mech_opts bhl_mech_default_opts(void)
     o.stops = 1;
     o.gravity = 1;
     o.stiction = 0;
+    o.contact_substeps = 1;
     return o;
 }
 
@@ -331,6 +337,11 @@ static int validate(const bhl_model *m, double lift_ext, double bucket_ext, doub
     }
     if (!(isfinite(h) && h > 0)) {
         snprintf(err, errlen, "mechanism: step h = %g s must be > 0", h);
+        return -1;
+    }
+    if (o->contact_substeps < 1 || o->contact_substeps > MECH_MAX_SUBSTEPS) {
+        snprintf(err, errlen, "mechanism: contact_substeps %d must be 1..%d", o->contact_substeps,
+                 MECH_MAX_SUBSTEPS);
         return -1;
     }
     if (!(isfinite(payload) && payload >= 0)) {
@@ -591,12 +602,9 @@ static int build_cylinder(bhl_mech *mc, int k, const bhl_pose *pose, double ext,
     cy->lo = -cy->x_create;
     cy->hi = cy->hyd->stroke - cy->x_create;
     if (mc->opts.stops) {
-        /* eq. 2.21 as a stop row: ERP = hK/(hK+D), CFM = 1/(hK+D) (implicit spring-damper) */
-        double hk = mc->h * cy->hyd->stop_stiffness, d = cy->hyd->stop_damping;
+        /* eq. 2.21 as the slider's limits (ERP/CFM: set_step_rows) */
         dJointSetSliderParam(cy->slider, dParamLoStop, cy->lo);
         dJointSetSliderParam(cy->slider, dParamHiStop, cy->hi);
-        dJointSetSliderParam(cy->slider, dParamStopERP, hk / (hk + d));
-        dJointSetSliderParam(cy->slider, dParamStopCFM, 1.0 / (hk + d));
         dJointSetSliderParam(cy->slider, dParamBounce, 0);
     }
 
@@ -616,6 +624,8 @@ static int build_cylinder(bhl_mech *mc, int k, const bhl_pose *pose, double ext,
     return 0;
 }
 
+static void set_step_rows(bhl_mech *mc, double hs);
+
 static void build(void *arg)
 {
     build_ctx *bc = arg;
@@ -624,8 +634,6 @@ static void build(void *arg)
 
     mc->world = dWorldCreate();
     dWorldSetGravity(mc->world, 0, -mc->gravity, 0);
-    dWorldSetCFM(mc->world, MECH_WORLD_CFM);
-    dWorldSetERP(mc->world, MECH_WORLD_ERP);
     dWorldSetAutoDisableFlag(mc->world, 0);
     build_bodies(mc, bc->pose);
 
@@ -651,6 +659,7 @@ static void build(void *arg)
         build_cylinder(mc, 1, bc->pose, bc->bucket_ext, bc->err, bc->errlen))
         return;
     for (int j = 0; j < mc->nj; j++) dJointSetFeedback(mc->joint[j], &mc->fb[j]);
+    set_step_rows(mc, mc->h);
     bc->ok = 1;
 }
 
@@ -676,10 +685,12 @@ void bhl_mech_get_state(const bhl_mech *mc, double *s)
     }
     /* the last step's loads, so that the outputs restore too */
     for (int j = 0; j < mc->nj; j++) *p++ = mc->out.pin[j][0], *p++ = mc->out.pin[j][1];
+    for (int j = 0; j < mc->nj; j++) *p++ = mc->out.pin_peak[j][0], *p++ = mc->out.pin_peak[j][1];
     *p++ = mc->out.friction_lift, *p++ = mc->out.friction_bucket;
     *p++ = mc->out.stop_lift, *p++ = mc->out.stop_bucket;
     *p++ = mc->out.stop_contact;
     *p++ = mc->cyl[0].v_last, *p++ = mc->cyl[1].v_last;
+    *p++ = mc->h_last;
 }
 
 static void update_outputs(bhl_mech *mc);
@@ -698,10 +709,12 @@ static void put_state(bhl_mech *mc, const double *s)
         dBodySetAngularVel(mc->body[i], p[10], p[11], p[12]);
     }
     for (int j = 0; j < mc->nj; j++) mc->out.pin[j][0] = *p++, mc->out.pin[j][1] = *p++;
+    for (int j = 0; j < mc->nj; j++) mc->out.pin_peak[j][0] = *p++, mc->out.pin_peak[j][1] = *p++;
     mc->out.friction_lift = *p++, mc->out.friction_bucket = *p++;
     mc->out.stop_lift = *p++, mc->out.stop_bucket = *p++;
     mc->out.stop_contact = (int)*p++;
     mc->cyl[0].v_last = *p++, mc->cyl[1].v_last = *p++;
+    mc->h_last = *p++;
     update_outputs(mc);
 }
 
@@ -710,7 +723,7 @@ int bhl_mech_set_state(bhl_mech *mc, const double *s)
     int n = bhl_mech_state_size(mc);
     for (int k = 0; k < n; k++)
         if (!isfinite(s[k])) return BHL_EINVAL;
-    if (!(s[0] >= 0)) return BHL_EINVAL;
+    if (!(s[0] >= 0) || !(s[n - 1] > 0)) return BHL_EINVAL;
     for (int i = 0; i < mc->nb; i++) {
         const double *q = s + MECH_STATE_HEAD + MECH_BODY_STATE * i + 3;
         if (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3] == 0) return BHL_EINVAL;
@@ -786,8 +799,8 @@ static void update_outputs(bhl_mech *mc)
     if (mc->cyl[1].present) cyl_motion(mc, &mc->cyl[1], &o->x_bucket, &o->v_bucket, u, eye);
 }
 
-/* the step's loads from the joint feedback */
-static void update_loads(bhl_mech *mc, const double axis[2][3], int contact)
+/* the loads of one (sub)step from the joint feedback, added with weight w (its share of h) */
+static void add_loads(bhl_mech *mc, const double axis[2][3], double w)
 {
     bhl_mech_output *o = &mc->out;
     const bhl_mechanism *me = &mc->m->mech;
@@ -805,21 +818,35 @@ static void update_loads(bhl_mech *mc, const double axis[2][3], int contact)
             fx = mc->reversed[j] ? f->f2[0] + g->f2[0] : f->f1[0] + g->f1[0];
             fy = mc->reversed[j] ? f->f2[1] + g->f2[1] : f->f1[1] + g->f1[1];
         }
-        o->pin[j][0] = fx;
-        o->pin[j][1] = fy;
+        o->pin[j][0] += w * fx;
+        o->pin[j][1] += w * fy;
+        double *pk = o->pin_peak[j];
+        if (fx * fx + fy * fy > pk[0] * pk[0] + pk[1] * pk[1]) {
+            pk[0] = fx;
+            pk[1] = fy;
+        }
     }
     /* axial components on the rod: the slider's only axial row is the stop */
-    double fr[2] = {0, 0}, st[2] = {0, 0};
     for (int k = 0; k < 2; k++) {
         const mech_cyl *cy = &mc->cyl[k];
         if (!cy->present) continue;
         const dJointFeedback *fs = &mc->fb[cy->act->slider_joint], *fm = &cy->fb_motor;
-        fr[k] = fm->f1[0] * axis[k][0] + fm->f1[1] * axis[k][1] + fm->f1[2] * axis[k][2];
-        st[k] = fs->f1[0] * axis[k][0] + fs->f1[1] * axis[k][1] + fs->f1[2] * axis[k][2];
+        double fr = fm->f1[0] * axis[k][0] + fm->f1[1] * axis[k][1] + fm->f1[2] * axis[k][2];
+        double st = fs->f1[0] * axis[k][0] + fs->f1[1] * axis[k][1] + fs->f1[2] * axis[k][2];
+        *(k ? &o->friction_bucket : &o->friction_lift) += w * fr;
+        *(k ? &o->stop_bucket : &o->stop_lift) += w * st;
     }
-    o->friction_lift = fr[0], o->friction_bucket = fr[1];
-    o->stop_lift = st[0], o->stop_bucket = st[1];
-    o->stop_contact = contact;
+}
+
+/* zero the step's loads before the (sub)steps add theirs */
+static void clear_loads(bhl_mech *mc)
+{
+    bhl_mech_output *o = &mc->out;
+    memset(o->pin, 0, sizeof o->pin);
+    memset(o->pin_peak, 0, sizeof o->pin_peak);
+    o->friction_lift = o->friction_bucket = 0;
+    o->stop_lift = o->stop_bucket = 0;
+    o->stop_contact = 0;
 }
 
 /* ---------------------------------------------------------------- step */
@@ -827,8 +854,6 @@ static void update_loads(bhl_mech *mc, const double axis[2][3], int contact)
 typedef struct step_ctx {
     bhl_mech *mc;
     const bhl_mech_input *in;
-    double axis[2][3];
-    int contact;
     int ok;
 } step_ctx;
 
@@ -836,7 +861,7 @@ typedef struct step_ctx {
 static void set_friction(bhl_mech *mc, const mech_cyl *cy, double v, const double p[2])
 {
     const bhl_cylinder *c = cy->hyd;
-    double fmax = 0, cfm = MECH_STICTION_CFM, fvis = 0;
+    double fmax = 0, cfm = MECH_STICTION_CFM * (mc->h_set / mc->h), fvis = 0;
     if (mc->opts.friction) {
         /* Coulomb + Stribeck magnitude bounds the row; its CFM gives the law's linear region
          * |v| <= v_th the slope F_C(v_th) / v_th (the viscous row adds f_v) */
@@ -849,41 +874,92 @@ static void set_friction(bhl_mech *mc, const mech_cyl *cy, double v, const doubl
     dJointSetLMotorParam(cy->motor, dParamCFM, cfm);
     /* viscous part f_v v: an unbounded damper row, CFM = 1 / f_v */
     dJointSetLMotorParam(cy->motor, dParamFMax2, fvis > 0 ? dInfinity : 0);
-    dJointSetLMotorParam(cy->motor, dParamCFM2, fvis > 0 ? 1.0 / fvis : MECH_STICTION_CFM);
+    dJointSetLMotorParam(cy->motor, dParamCFM2, fvis > 0 ? 1.0 / fvis : cfm);
 }
 
-static void step_body(void *arg)
+/* settings that depend on the (sub)step hs: the joints' ERP keeps the error-decay time of
+ * ERP at h (1 - (1 - ERP)^(hs / h)) and their CFM the regularisation CFM / h (a sub-step with
+ * h's ERP would correct the joints' drift with forces growing as 1 / hs^2); the stop rows are
+ * eq. 2.21 for hs: ERP = hs K / (hs K + D), CFM = 1 / (hs K + D) */
+static void set_step_rows(bhl_mech *mc, double hs)
 {
-    step_ctx *sc = arg;
-    bhl_mech *mc = sc->mc;
-    const bhl_mech_input *in = sc->in;
+    dWorldSetERP(mc->world, 1 - pow(1 - MECH_WORLD_ERP, hs / mc->h));
+    dWorldSetCFM(mc->world, MECH_WORLD_CFM * (hs / mc->h));
+    for (int k = 0; k < 2; k++) {
+        const mech_cyl *cy = &mc->cyl[k];
+        if (!cy->present || !mc->opts.stops) continue;
+        double hk = hs * cy->hyd->stop_stiffness, d = cy->hyd->stop_damping;
+        dJointSetSliderParam(cy->slider, dParamStopERP, hk / (hk + d));
+        dJointSetSliderParam(cy->slider, dParamStopCFM, 1.0 / (hk + d));
+    }
+    mc->h_set = hs;
+}
+
+/* is an end stop engaged now, or reached within a step h at the current rate */
+static int near_stop(const bhl_mech *mc)
+{
+    for (int k = 0; k < 2; k++) {
+        const mech_cyl *cy = &mc->cyl[k];
+        if (!cy->present) continue;
+        double x, v, u[3], eye[3];
+        cyl_motion(mc, cy, &x, &v, u, eye);
+        double s = dJointGetSliderPosition(cy->slider), s1 = s + v * mc->h;
+        if (s <= cy->lo || s >= cy->hi || s1 <= cy->lo || s1 >= cy->hi) return 1;
+    }
+    return 0;
+}
+
+/* one (sub)step of hs: friction, stop detection, pressure forces, dWorldStep, loads */
+static int substep(bhl_mech *mc, const bhl_mech_input *in, double hs)
+{
+    double axis[2][3] = {{0, 0, 0}, {0, 0, 0}};
     for (int k = 0; k < 2; k++) {
         mech_cyl *cy = &mc->cyl[k];
         if (!cy->present) continue;
         double x, v, eye[3];
-        cyl_motion(mc, cy, &x, &v, sc->axis[k], eye);
+        cyl_motion(mc, cy, &x, &v, axis[k], eye);
         /* the Stribeck magnitude at the end-of-step rate, extrapolated from the last two */
-        set_friction(mc, cy, 2 * v - cy->v_last, k == 0 ? in->p_lift : in->p_bucket);
+        set_friction(mc, cy, v + (v - cy->v_last) * (hs / mc->h_last),
+                     k == 0 ? in->p_lift : in->p_bucket);
         cy->v_last = v;
         /* the stop row is active when ODE's slider position is at or past a stop */
         if (mc->opts.stops) {
             double s = dJointGetSliderPosition(cy->slider);
-            if (s <= cy->lo || s >= cy->hi) sc->contact |= 1 << k;
+            if (s <= cy->lo || s >= cy->hi) mc->out.stop_contact |= 1 << k;
         }
         /* pressure force: equal and opposite on rod and bore at one point of the axis */
         double f = k == 0 ? in->f_lift : in->f_bucket;
-        const double *u = sc->axis[k];
+        const double *u = axis[k];
         dBodyAddForceAtPos(mc->body[cy->rod], f * u[0], f * u[1], f * u[2], eye[0], eye[1], eye[2]);
         dBodyAddForceAtPos(mc->body[cy->bore], -f * u[0], -f * u[1], -f * u[2], eye[0], eye[1],
                            eye[2]);
     }
-    sc->ok = dWorldStep(mc->world, mc->h) != 0;
+    mc->h_last = hs;
+    if (!dWorldStep(mc->world, hs)) return 0;
     /* the quaternion as ODE left it, normalised once more through the public setter: the
      * checkpoint stores it and restoring repeats exactly this call */
     for (int i = 0; i < mc->nb; i++) {
         memcpy(mc->q_in[i], dBodyGetQuaternion(mc->body[i]), sizeof mc->q_in[i]);
         dBodySetQuaternion(mc->body[i], mc->q_in[i]);
     }
+    /* the step's loads are the (sub)steps' impulses over h */
+    add_loads(mc, (const double(*)[3])axis, hs / mc->h);
+    return 1;
+}
+
+/* the step: n sub-steps of h / n near an end stop (opts.contact_substeps), else one */
+static void step_body(void *arg)
+{
+    step_ctx *sc = arg;
+    bhl_mech *mc = sc->mc;
+    int n = mc->opts.contact_substeps > 1 && mc->opts.stops && near_stop(mc)
+                ? mc->opts.contact_substeps
+                : 1;
+    double hs = mc->h / n;
+    if (hs != mc->h_set) set_step_rows(mc, hs);
+    clear_loads(mc);
+    sc->ok = 1;
+    for (int i = 0; i < n && sc->ok; i++) sc->ok = substep(mc, sc->in, hs);
 }
 
 /* every body's position, velocities and quaternion finite and not diverged */
@@ -921,7 +997,6 @@ int bhl_mech_step(bhl_mech *mc, const bhl_mech_input *in)
         return BHL_ENONFINITE;
     }
     update_outputs(mc);
-    update_loads(mc, (const double(*)[3])sc.axis, sc.contact);
     return BHL_OK;
 }
 
@@ -988,6 +1063,7 @@ bhl_mech *bhl_mech_create(const bhl_model *m, double lift_ext, double bucket_ext
     mc->m = m;
     mc->opts = o;
     mc->h = h;
+    mc->h_last = h;
     mc->payload = payload_kg;
     mc->gravity = o.gravity ? m->mech.gravity : 0;
     mc->nb = m->mech.n_bodies;

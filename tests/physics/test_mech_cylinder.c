@@ -10,7 +10,10 @@
  *    and the work balance W_pressure + W_friction = d(PE + KE) holds;
  *  - end stops: driven into either stop the rod settles at a penetration F / K and the stop
  *    force equals bhl_cyl_stop_force(x, v); in an impact the stop force follows eq. 2.21 at
- *    every step of the contact. */
+ *    every step of the contact;
+ *  - impact peaks: eq. 2.21's damper force jumps at contact, so the peak pin load depends on
+ *    the time resolution; with contact sub-steps it converges with the sub-step length and
+ *    does not depend on the exchange step. */
 #include "bhl/bhl.h"
 #include "bhl/hydraulics.h"
 #include "bhl/mech.h"
@@ -203,6 +206,55 @@ static void test_stop_impact(void)
     free(m);
 }
 
+/* the same impact with contact sub-steps: peak chassis-pin load and penetration */
+static void impact_peak(double h, int substeps, double *peak, double *pen)
+{
+    bhl_model *m = calloc(1, sizeof *m);
+    bhl_mech_opts o = bhl_mech_default_opts();
+    o.contact_substeps = substeps;
+    CHECK(ml_model(m, 0.1, X2) == 0);
+    bhl_mech *mc = bhl_mech_create(m, 0.1, X2, 0, h, &o, NULL, 0);
+    CHECK(mc != NULL);
+    *peak = *pen = 0;
+    if (!mc) return free(m);
+    const bhl_mech_output *out = bhl_mech_out(mc);
+    for (long n = 0; n < lround(0.6 / h); n++) {
+        double f[2];
+        ml_virtual_work(m, fmax(out->x_lift, 0), out->x_bucket, 0, f);
+        bhl_mech_input in = {.f_lift = 0.6 * f[0], .f_bucket = f[1]};
+        CHECK(bhl_mech_step(mc, &in) == BHL_OK);
+        *peak = fmax(
+            *peak, hypot(out->pin_peak[ML_J_CHASSIS_BOOM][0], out->pin_peak[ML_J_CHASSIS_BOOM][1]));
+        *pen = fmax(*pen, -out->x_lift);
+    }
+    bhl_mech_destroy(mc);
+    free(m);
+}
+
+static void test_impact_convergence(void)
+{
+    /* sub-step lengths 62.5 and 31.25 us, each from 1 ms and 0.5 ms exchange steps */
+    double p1, p2, p3, p4, e1, e2, e3, e4, p0, e0;
+    impact_peak(1e-3, 1, &p0, &e0);
+    impact_peak(1e-3, 16, &p1, &e1);
+    impact_peak(0.5e-3, 8, &p2, &e2);
+    impact_peak(1e-3, 32, &p3, &e3);
+    impact_peak(0.5e-3, 16, &p4, &e4);
+    fprintf(stderr,
+            "impact peaks, chassis pin: %.0f N (1 ms, no sub-steps), %.0f / %.0f N (62.5 us "
+            "sub-steps from 1 / 0.5 ms), %.0f / %.0f N (31.25 us); penetration %.3e, %.3e / "
+            "%.3e, %.3e / %.3e m\n",
+            p0, p1, p2, p3, p4, e0, e1, e2, e3, e4);
+    /* independent of the exchange step at a given sub-step length */
+    CHECK_REL(p2, p1, 5e-3);
+    CHECK_REL(p4, p3, 5e-3);
+    CHECK_REL(e2, e1, 1e-2);
+    CHECK_REL(e4, e3, 1e-2);
+    /* converging: halving the sub-step changes the peak by a few per cent */
+    CHECK(p3 > p1 && (p3 - p1) < 0.05 * p3);
+    CHECK_REL(e3, e1, 3e-2);
+}
+
 int main(void)
 {
     test_below_breakaway(0);
@@ -212,5 +264,6 @@ int main(void)
     for (int cyl = 0; cyl < 2; cyl++)
         for (int top = 0; top < 2; top++) test_stop_settle(cyl, top);
     test_stop_impact();
+    test_impact_convergence();
     return CHECK_DONE();
 }

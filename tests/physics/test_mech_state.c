@@ -76,15 +76,17 @@ static void normalise4(const double q[4], double r[4])
     for (int k = 0; k < 4; k++) r[k] = q[k] * l;
 }
 
-static void test_checkpoint(void)
+static void test_checkpoint(int substeps)
 {
     bhl_model *m = calloc(1, sizeof *m);
     CHECK(ml_model(m, X1, X2) == 0);
     double f[2];
     ml_virtual_work(m, X1, X2, PAYLOAD, f);
     char err[BHL_ERRLEN];
-    bhl_mech *a = bhl_mech_create(m, X1, X2, PAYLOAD, H, NULL, err, sizeof err);
-    bhl_mech *b = bhl_mech_create(m, X1, X2, PAYLOAD, H, NULL, err, sizeof err);
+    bhl_mech_opts o = bhl_mech_default_opts();
+    o.contact_substeps = substeps;
+    bhl_mech *a = bhl_mech_create(m, X1, X2, PAYLOAD, H, &o, err, sizeof err);
+    bhl_mech *b = bhl_mech_create(m, X1, X2, PAYLOAD, H, &o, err, sizeof err);
     CHECK(a && b);
     if (!a || !b) {
         bhl_mech_destroy(a);
@@ -137,10 +139,10 @@ static void test_checkpoint(void)
         same_a &= memcmp(bhl_mech_out(a), &ref[n + 1], sizeof ref[0]) == 0;
     }
     fprintf(stderr,
-            "checkpoint at step %ld, %ld more: new object identical %d, same object identical "
-            "%d; stop contacts 0x%x; stored quaternions not normalisation fixed points %d of "
-            "%d, a naive re-set would change %d\n",
-            n_cut, n_more, same_b, same_a, contact, not_fixed, n_q, naive_off);
+            "checkpoint (contact sub-steps %d) at step %ld, %ld more: new object identical %d, "
+            "same object identical %d; stop contacts 0x%x; stored quaternions not "
+            "normalisation fixed points %d of %d, a naive re-set would change %d\n",
+            substeps, n_cut, n_more, same_b, same_a, contact, not_fixed, n_q, naive_off);
     CHECK(same_b);
     CHECK(same_a);
     CHECK(contact == 3);
@@ -160,14 +162,16 @@ static void test_checkpoint(void)
     free(m);
 }
 
-static void test_no_alloc(void)
+static void test_no_alloc(int substeps)
 {
     bhl_model *m = calloc(1, sizeof *m);
     CHECK(ml_model(m, X1, X2) == 0);
     double f[2];
     ml_virtual_work(m, X1, X2, PAYLOAD, f);
     char err[BHL_ERRLEN];
-    bhl_mech *mc = bhl_mech_create(m, X1, X2, PAYLOAD, H, NULL, err, sizeof err);
+    bhl_mech_opts o = bhl_mech_default_opts();
+    o.contact_substeps = substeps;
+    bhl_mech *mc = bhl_mech_create(m, X1, X2, PAYLOAD, H, &o, err, sizeof err);
     CHECK(mc != NULL);
     if (!mc) return free(m);
     double *s = calloc((size_t)bhl_mech_state_size(mc), sizeof *s);
@@ -185,8 +189,10 @@ static void test_no_alloc(void)
         }
     }
 #if COUNT_ALLOCS
-    fprintf(stderr, "allocations in 4000 steps and a get/set state: %ld (stop contacts 0x%x)\n",
-            n_allocs - before, contact);
+    fprintf(stderr,
+            "allocations in 4000 steps (contact sub-steps %d) and a get/set state: %ld (stop "
+            "contacts 0x%x)\n",
+            substeps, n_allocs - before, contact);
     CHECK(n_allocs == before);
 #else
     fprintf(stderr, "allocation count skipped under AddressSanitizer\n");
@@ -218,6 +224,9 @@ static void test_bad_input(void)
     expect_fail(m, X1, X2, 0, NAN, NULL, "step h");
     expect_fail(m, X1, X2, -1, H, NULL, "payload");
     expect_fail(m, X1, X2, INFINITY, H, NULL, "payload");
+    o.contact_substeps = 0;
+    expect_fail(m, X1, X2, 0, H, &o, "contact_substeps");
+    o = bhl_mech_default_opts();
     expect_fail(m, -0.01, X2, 0, H, NULL, "outside the stroke");
     expect_fail(m, X1, NAN, 0, H, NULL, "outside the stroke");
     expect_fail(m, X1, 0.7, 0, H, NULL, "outside the stroke");
@@ -332,8 +341,10 @@ static void test_lifetimes(void)
 
 int main(void)
 {
-    test_checkpoint();
-    test_no_alloc();
+    test_checkpoint(1);
+    test_checkpoint(8);
+    test_no_alloc(1);
+    test_no_alloc(8);
     test_bad_input();
     test_bad_steps();
     test_lifetimes();
