@@ -339,8 +339,8 @@ static int validate(const bhl_model *m, double lift_ext, double bucket_ext, doub
         snprintf(err, errlen, "mechanism: step h = %g s must be > 0", h);
         return -1;
     }
-    if (o->contact_substeps < 1 || o->contact_substeps > MECH_MAX_SUBSTEPS) {
-        snprintf(err, errlen, "mechanism: contact_substeps %d must be 1..%d", o->contact_substeps,
+    if (o->contact_substeps < 0 || o->contact_substeps > MECH_MAX_SUBSTEPS) {
+        snprintf(err, errlen, "mechanism: contact_substeps %d must be 0..%d", o->contact_substeps,
                  MECH_MAX_SUBSTEPS);
         return -1;
     }

@@ -224,8 +224,12 @@ static void test_bad_input(void)
     expect_fail(m, X1, X2, 0, NAN, NULL, "step h");
     expect_fail(m, X1, X2, -1, H, NULL, "payload");
     expect_fail(m, X1, X2, INFINITY, H, NULL, "payload");
-    o.contact_substeps = 0;
+    o.contact_substeps = -1;
     expect_fail(m, X1, X2, 0, H, &o, "contact_substeps");
+    o.contact_substeps = 0; /* a zero-initialised option: off */
+    bhl_mech *zero = bhl_mech_create(m, X1, X2, 0, H, &o, NULL, 0);
+    CHECK(zero != NULL);
+    bhl_mech_destroy(zero);
     o = bhl_mech_default_opts();
     expect_fail(m, -0.01, X2, 0, H, NULL, "outside the stroke");
     expect_fail(m, X1, NAN, 0, H, NULL, "outside the stroke");
