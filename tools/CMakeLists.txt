@@ -17,3 +17,4 @@ bhl_tool(bench_mech bench_mech.c)
 
 # net: real-time behaviour of the UDP server (fake or real machine)
 bhl_tool(bench_serve bench_serve.c)
+bhl_tool(validate validate.c)

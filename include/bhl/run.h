@@ -55,6 +55,7 @@ typedef struct bhl_run_result {
     int n_pins;
     int pin_joint[BHL_MAX_JOINTS];   /* joint index of each pin */
     double pin_static[BHL_MAX_JOINTS];/* N */
+    double pin_static_xy[BHL_MAX_JOINTS][2]; /* its components, thesis frame, N */
     double pin_peak[BHL_MAX_JOINTS];  /* N */
     double pin_peak_time[BHL_MAX_JOINTS]; /* s */
     char out_dir[1024];      /* where the outputs are */

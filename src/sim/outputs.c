@@ -410,6 +410,8 @@ int bhl_outputs_finish(bhl_outputs *o, bhl_run_result *res, int plots, char *err
         int i = res->n_pins++;
         res->pin_joint[i] = j;
         res->pin_static[i] = o->have_design ? hypot(o->design.pin[j][0], o->design.pin[j][1]) : NAN;
+        res->pin_static_xy[i][0] = o->have_design ? o->design.pin[j][0] : NAN;
+        res->pin_static_xy[i][1] = o->have_design ? o->design.pin[j][1] : NAN;
         res->pin_peak[i] = o->pin_peak[j];
         res->pin_peak_time[i] = o->pin_peak_t[j];
     }
