@@ -2,6 +2,7 @@
 #include "net/recording.h"
 
 #include "bhl/bhl.h"
+#include "bhl/mech.h"
 #include "common/util.h"
 #include "net/wire.h"
 
@@ -37,17 +38,25 @@ enum {
     H_ATOL_W = 176,
     H_RESTART = 184,
     H_MAX_STEPS = 192,
-    H_FRICTION = 200,
-    H_STOPS = 201,
-    H_GRAVITY = 202,
-    H_N_BODIES = 204,
-    H_N_PINS = 206,
-    H_START = 208,
-    H_WATCHDOG = 216,
-    H_HOLDER = 224,
-    H_RESERVED = 232, /* up to the CRC, 0 */
-    H_CRC = 252,
+    H_MECH_COUNT = 200, /* u32: mechanism options recorded */
+    H_MECH = 204,       /* i32 x MECH_SLOTS, in bhl_mech_opts order */
+    H_N_BODIES = 268,
+    H_N_PINS = 270,
+    H_START = 272,
+    H_WATCHDOG = 280,
+    H_HOLDER = 288,
+    H_RESERVED = 296, /* up to the CRC, 0 */
+    H_CRC = 508,
 };
+
+/* bhl_mech_opts is a list of int switches and counts, new ones appended: it is recorded as
+ * such, so a recording keeps every option it ran with and older recordings stay readable */
+#define MECH_SLOTS 16
+_Static_assert(sizeof(bhl_mech_opts) % sizeof(int) == 0 &&
+                   sizeof(bhl_mech_opts) <= MECH_SLOTS * sizeof(int),
+               "bhl_mech_opts must stay a list of at most 16 ints (recording.c records it so)");
+#define MECH_COUNT ((int)(sizeof(bhl_mech_opts) / sizeof(int)))
+_Static_assert(BHL_REC_HEADER_SIZE == H_CRC + 4, "header layout");
 
 /* record offsets */
 enum {
@@ -169,9 +178,10 @@ static void encode_header(const bhl_rec_header *h, uint8_t *b)
     bhl_put_f64(b + H_ATOL_W, in->solver.atol_speed);
     bhl_put_f64(b + H_RESTART, in->solver.restart_interval);
     bhl_put_u64(b + H_MAX_STEPS, (uint64_t)in->solver.max_steps);
-    b[H_FRICTION] = (uint8_t)(in->mech.friction != 0);
-    b[H_STOPS] = (uint8_t)(in->mech.stops != 0);
-    b[H_GRAVITY] = (uint8_t)(in->mech.gravity != 0);
+    int mech[MECH_SLOTS] = {0};
+    memcpy(mech, &in->mech, sizeof in->mech);
+    bhl_put_u32(b + H_MECH_COUNT, (uint32_t)MECH_COUNT);
+    for (int i = 0; i < MECH_COUNT; i++) bhl_put_u32(b + H_MECH + 4 * i, (uint32_t)mech[i]);
     bhl_put_u16(b + H_N_BODIES, h->n_bodies);
     bhl_put_u16(b + H_N_PINS, h->n_pins);
     bhl_put_u64(b + H_START, h->start_unix_ns);
@@ -413,7 +423,10 @@ static int decode_header(const uint8_t *b, size_t len, bhl_rec_header *h, char *
     for (int i = 0; i < 31 && b[H_NAME + i]; i++)
         h->machine_name[i] =
             (b[H_NAME + i] >= 32 && b[H_NAME + i] < 127) ? (char)b[H_NAME + i] : '?';
+    /* options this file does not carry keep the library's defaults */
     bhl_sim_init *in = &h->init;
+    in->solver = bhl_solver_default();
+    in->mech = bhl_mech_default_opts();
     in->step = bhl_get_f64(b + H_STEP);
     in->lift_ext = bhl_get_f64(b + H_LIFT);
     in->bucket_ext = bhl_get_f64(b + H_BUCKET);
@@ -424,9 +437,18 @@ static int decode_header(const uint8_t *b, size_t len, bhl_rec_header *h, char *
     in->solver.atol_speed = bhl_get_f64(b + H_ATOL_W);
     in->solver.restart_interval = bhl_get_f64(b + H_RESTART);
     uint64_t max_steps = bhl_get_u64(b + H_MAX_STEPS);
-    in->mech.friction = b[H_FRICTION];
-    in->mech.stops = b[H_STOPS];
-    in->mech.gravity = b[H_GRAVITY];
+    uint32_t mech_count = bhl_get_u32(b + H_MECH_COUNT);
+    if (mech_count > (uint32_t)MECH_COUNT) {
+        snprintf(why, n,
+                 "recorded with %u mechanism options, this build knows %d (made by a newer "
+                 "bhlsim)",
+                 mech_count, MECH_COUNT);
+        return -1;
+    }
+    int mech[MECH_SLOTS] = {0};
+    memcpy(mech, &in->mech, sizeof in->mech);
+    for (uint32_t i = 0; i < mech_count; i++) mech[i] = (int)bhl_get_u32(b + H_MECH + 4 * i);
+    memcpy(&in->mech, mech, sizeof in->mech);
     h->n_bodies = bhl_get_u16(b + H_N_BODIES);
     h->n_pins = bhl_get_u16(b + H_N_PINS);
     h->start_unix_ns = bhl_get_u64(b + H_START);
@@ -457,8 +479,9 @@ static int decode_header(const uint8_t *b, size_t len, bhl_rec_header *h, char *
                  MAX_HASH_INTERVAL);
         return -1;
     }
-    if (max_steps > (uint64_t)1 << 40 || b[H_FRICTION] > 1 || b[H_STOPS] > 1 || b[H_GRAVITY] > 1 ||
-        b[H_GRAVITY + 1] != 0 || h->n_bodies > BHL_MAX_BODIES || h->n_pins > BHL_MAX_JOINTS ||
+    if (max_steps > (uint64_t)1 << 40 || h->n_bodies > BHL_MAX_BODIES ||
+        h->n_pins > BHL_MAX_JOINTS ||
+        !all_zero(b + H_MECH + 4 * mech_count, 4 * (MECH_SLOTS - mech_count)) ||
         !all_zero(b + H_RESERVED, H_CRC - H_RESERVED)) {
         snprintf(why, n, "header: a field is out of range or a reserved byte is set");
         return -1;

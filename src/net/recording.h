@@ -2,7 +2,7 @@
  * from, resets, and state hashes, so a replay reproduces a live session step for step and can
  * prove it bit-exact (docs/protocol.md, "recording format").
  *
- * The file is a 256-byte header (machine sha256, step, the full initial condition) followed by
+ * The file is a 512-byte header (machine sha256, step, the full initial condition) followed by
  * 64-byte records, each with its index and its own CRC-32, little-endian, written in blocks by
  * write(2): a crash of the process loses at most the records not yet flushed.  A clean close
  * writes an END record; the reader rejects a file without one (truncated) unless asked to
@@ -30,7 +30,7 @@
 #include <stdint.h>
 
 #define BHL_REC_VERSION     1
-#define BHL_REC_HEADER_SIZE 256
+#define BHL_REC_HEADER_SIZE 512
 #define BHL_REC_RECORD_SIZE 64
 
 /* record types */

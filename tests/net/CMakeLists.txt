@@ -11,3 +11,5 @@ bhl_test(test_net_alloc SOURCES test_net_alloc.c LABELS net)
 target_link_options(test_net_alloc PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
 # the server driving the real co-simulation; its recording replays bit-exactly
 bhl_test(test_net_sim SOURCES test_net_sim.c LABELS net)
+# drive (a scenario against a paced server) and the joystick bridge's mapping
+bhl_test(test_net_clients SOURCES test_net_clients.c LABELS net)

@@ -37,6 +37,7 @@ static bhl_rec_header header(void)
     h.init.mech.friction = 1;
     h.init.mech.stops = 0;
     h.init.mech.gravity = 1;
+    h.init.mech.stiction = 1;
     h.hash_interval = 5;
     h.n_bodies = 10;
     h.n_pins = 14;
@@ -97,6 +98,8 @@ static void test_identity(void)
     CHECK(h->init.solver.atol_speed == 1e-3 && h->init.solver.restart_interval == 0.5);
     CHECK(h->init.solver.max_steps == 5000);
     CHECK(h->init.mech.friction == 1 && h->init.mech.stops == 0 && h->init.mech.gravity == 1);
+    /* every mechanism option, whatever the build has */
+    CHECK(memcmp(&h->init.mech, &w.init.mech, sizeof w.init.mech) == 0);
     CHECK(h->hash_interval == 5 && h->n_bodies == 10 && h->n_pins == 14);
     CHECK(h->start_unix_ns == w.start_unix_ns && h->watchdog_s == 0.25);
     CHECK(bhl_replay_count(p) == 9 && bhl_replay_steps(p) == 8);
@@ -220,17 +223,17 @@ static void test_truncated(void)
     }
     /* exact messages: a cut header, a partial record, a missing END */
     spit(cut, buf, 100);
-    snprintf(want, sizeof want, "%s: truncated header (100 of 256 bytes)", cut);
+    snprintf(want, sizeof want, "%s: truncated header (100 of 512 bytes)", cut);
     CHECK_STREQ(open_msg(cut, 0), want);
     spit(cut, buf, n - 10);
     snprintf(want, sizeof want,
-             "%s: record 9 (byte 832): truncated: a partial record (54 bytes) after step 8; the "
+             "%s: record 9 (byte 1088): truncated: a partial record (54 bytes) after step 8; the "
              "recorder did not close cleanly",
              cut);
     CHECK_STREQ(open_msg(cut, 0), want);
     spit(cut, buf, n - 64);
     snprintf(want, sizeof want,
-             "%s: record 9 (byte 832): truncated: no end record after step 8; the recorder did "
+             "%s: record 9 (byte 1088): truncated: no end record after step 8; the recorder did "
              "not close cleanly",
              cut);
     CHECK_STREQ(open_msg(cut, 0), want);
@@ -281,7 +284,7 @@ static void test_corrupt(void)
     memcpy(mod, buf, n);
     mod[BHL_REC_HEADER_SIZE + 3 * 64 + 30] ^= 1;
     spit(bad, mod, n);
-    snprintf(want, sizeof want, "%s: record 3 (byte 448): corrupt (CRC mismatch)", bad);
+    snprintf(want, sizeof want, "%s: record 3 (byte 704): corrupt (CRC mismatch)", bad);
     CHECK_STREQ(open_msg(bad, 0), want);
     memcpy(mod, buf, n);
     mod[8] = 2;
@@ -302,7 +305,7 @@ static void test_corrupt(void)
     memcpy(mod, buf, n);
     memcpy(mod + BHL_REC_HEADER_SIZE + 64, buf + BHL_REC_HEADER_SIZE + 128, 64);
     spit(bad, mod, n);
-    CHECK(strstr(open_msg(bad, 0), "record 1 (byte 320): out of order") != NULL);
+    CHECK(strstr(open_msg(bad, 0), "record 1 (byte 576): out of order") != NULL);
     /* a sealed record that jumps far ahead of the state hashes */
     memcpy(mod, buf, n);
     uint8_t *r7 = mod + BHL_REC_HEADER_SIZE + 7 * 64;
@@ -310,7 +313,7 @@ static void test_corrupt(void)
     reseal(r7, 64);
     spit(bad, mod, n);
     snprintf(want, sizeof want,
-             "%s: record 7 (byte 704): step 17592186044421: more than 5 steps after the last "
+             "%s: record 7 (byte 960): step 17592186044421: more than 5 steps after the last "
              "state hash",
              bad);
     CHECK_STREQ(open_msg(bad, 0), want);
@@ -319,6 +322,41 @@ static void test_corrupt(void)
     CHECK_STREQ(open_msg(bad, 0), want);
     path_of(bad, sizeof bad, "does-not-exist.rec");
     CHECK(strstr(open_msg(bad, 0), "cannot open") != NULL);
+}
+
+/* the header's list of mechanism options: shorter (an older bhlsim) keeps the defaults for
+ * the rest; longer (a newer one) is refused */
+static void test_mech_options(void)
+{
+    char path[512], want[BHL_ERRLEN + 600];
+    static uint8_t buf[1 << 16], mod[1 << 16];
+    path_of(path, sizeof path, "known.rec");
+    size_t n = slurp(path, buf, sizeof buf);
+    int count = (int)(sizeof(bhl_mech_opts) / sizeof(int));
+    CHECK(buf[200] == count && buf[201] == 0);
+    memcpy(mod, buf, n);
+    mod[200] = 3; /* friction, stops, gravity only */
+    memset(mod + 204 + 12, 0, 4 * (size_t)(count - 3));
+    reseal(mod, BHL_REC_HEADER_SIZE);
+    char err[BHL_ERRLEN];
+    bhl_replay *p = bhl_replay_open_mem("old.rec", mod, n, NULL, err, sizeof err);
+    CHECK(p != NULL);
+    if (p) {
+        bhl_mech_opts d = bhl_mech_default_opts();
+        const bhl_mech_opts *o = &bhl_replay_header(p)->init.mech;
+        CHECK(o->friction == 1 && o->stops == 0 && o->gravity == 1);
+        CHECK(o->stiction == d.stiction);
+        CHECK(memcmp((const int *)o + 3, (const int *)&d + 3, sizeof d - 3 * sizeof(int)) == 0);
+        bhl_replay_close(p);
+    }
+    memcpy(mod, buf, n);
+    mod[200] = (uint8_t)(count + 1);
+    reseal(mod, BHL_REC_HEADER_SIZE);
+    snprintf(want, sizeof want,
+             "new.rec: recorded with %d mechanism options, this build knows %d (made by a newer "
+             "bhlsim)",
+             count + 1, count);
+    CHECK_STREQ(mem_msg("new.rec", mod, n, 0), want);
 }
 
 /* sealed but hostile records: every field validated */
@@ -384,6 +422,7 @@ int main(void)
     test_replay_semantics();
     test_truncated();
     test_corrupt();
+    test_mech_options();
     test_hostile_records();
     test_foreign();
     bhl_rmtree(dir);
