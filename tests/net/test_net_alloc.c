@@ -1,5 +1,6 @@
 /* test_net_alloc: a server step allocates nothing, with input arriving, states going out, a
- * recording being written and the metrics running.  Linked with --wrap=malloc,calloc,realloc
+ * recording being written and the metrics running, around the fake machine and around the
+ * real co-simulation.  Linked with --wrap=malloc,calloc,realloc
  * so every allocation by our code passes through the counters below. */
 #include "check.h"
 #include "net/fake.h"
@@ -36,34 +37,26 @@ void *__wrap_realloc(void *p, size_t n)
     return __real_realloc(p, n);
 }
 
-int main(void)
+/* steps of a server around this machine with input, states, a recording: allocations */
+static long count_steps(const bhl_model *m, bhl_machine *mc, const bhl_sim_init *init, int steps)
 {
     char err[BHL_ERRLEN], rec[256];
-    bhl_model *m = bhl_model_load(BHL_SOURCE_DIR "/assets/machines/hmk102b.json", err, sizeof err);
-    if (!m) {
-        fprintf(stderr, "%s\n", err);
-        return 1;
-    }
     snprintf(rec, sizeof rec, "/tmp/bhl_test_alloc_%d.rec", (int)getpid());
-    bhl_sim_init init = bhl_fake_default_init(m);
-    bhl_fake *f = bhl_fake_create(m, &init, NULL, err, sizeof err);
-    bhl_machine mc;
-    bhl_fake_machine(f, &mc);
     bhl_server_opts o = bhl_server_default_opts();
     o.port = 0;
     o.record_path = rec;
     o.record_hash_interval = 10;
     o.record_flush_s = 0.001;
-    bhl_server *s = bhl_server_create(m, &mc, &init, NULL, &o, err, sizeof err);
+    bhl_server *s = bhl_server_create(m, mc, init, NULL, &o, err, sizeof err);
     bhl_client *c = s ? bhl_client_open("127.0.0.1", bhl_server_port(s), err, sizeof err) : NULL;
     CHECK(s && c);
-    if (!s || !c) return CHECK_DONE();
+    if (!s || !c) return -1;
     /* warm up, then count over steps with every path exercised */
     bhl_client_send(c, 0.1, 0, 1, 0);
     bhl_server_step_once(s);
     long before = allocations;
     uint8_t junk[40] = {1, 2, 3};
-    for (int i = 0; i < 3000; i++) {
+    for (int i = 0; i < steps; i++) {
         if (i % 2 == 0)
             bhl_client_send(c, (i % 200) / 100.0 - 1, 0.5, 1, i % 500 == 0 ? BHL_BTN_RESET : 0);
         if (i % 7 == 0) bhl_client_send_raw(c, junk, sizeof junk);
@@ -71,14 +64,42 @@ int main(void)
         if (i % 100 == 0) usleep(1000); /* let periodic states and flushes fall due */
     }
     long during = allocations - before;
-    CHECK(during == 0);
-    fprintf(stderr, "allocations during 3000 steps: %ld\n", during);
     const bhl_server_stats *st = bhl_server_stats_get(s);
-    CHECK(st->states_sent > 10 && st->machine_steps > 2900);
+    CHECK(st->states_sent > 10 && st->machine_steps > (uint64_t)steps - 100);
     bhl_client_close(c);
     bhl_server_destroy(s);
-    bhl_fake_destroy(f);
-    bhl_model_free(m);
     remove(rec);
+    return during;
+}
+
+int main(void)
+{
+    char err[BHL_ERRLEN];
+    bhl_model *m = bhl_model_load(BHL_SOURCE_DIR "/assets/machines/hmk102b.json", err, sizeof err);
+    if (!m) {
+        fprintf(stderr, "%s\n", err);
+        return 1;
+    }
+    bhl_sim_init init = bhl_fake_default_init(m);
+    bhl_fake *f = bhl_fake_create(m, &init, NULL, err, sizeof err);
+    bhl_machine mc;
+    bhl_fake_machine(f, &mc);
+    long fake = count_steps(m, &mc, &init, 3000);
+    CHECK(fake == 0);
+    bhl_fake_destroy(f);
+    /* the same around the real co-simulation */
+    bhl_sim_init si = bhl_sim_default_init(m);
+    bhl_sim *sim = bhl_sim_create(m, &si, err, sizeof err);
+    CHECK(sim != NULL);
+    long real = -1;
+    if (sim) {
+        bhl_machine_wrap_sim(&mc, sim, m, si.step);
+        real = count_steps(m, &mc, &si, 1500);
+        CHECK(real == 0);
+        bhl_sim_destroy(sim);
+    }
+    fprintf(stderr, "allocations in server steps: fake machine %ld, co-simulation %ld\n", fake,
+            real);
+    bhl_model_free(m);
     return CHECK_DONE();
 }
