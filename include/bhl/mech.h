@@ -24,8 +24,8 @@ typedef struct bhl_mech_opts {
      * implicit damper (a force below breakaway creeps at v = F / slope); 1: the v_th -> 0
      * limit, true stiction (a force below breakaway holds the rod exactly) */
     int stiction;
-    /* added for issue 3: while an end stop is engaged or reached within the step, take this
-     * many sub-steps of h / n (0 or 1: off, default 1).  Eq. 2.21's damper force D v jumps at contact
+    /* added for issue 3: while an end stop is reached within the step, or engaged with the rod
+     * still moving, take this many sub-steps of h / n (0 or 1: off, default 1).  Eq. 2.21's damper force D v jumps at contact
      * with a time constant m_eff / D of ~1 ms: the impact peak needs sub-steps to converge */
     int contact_substeps;
 } bhl_mech_opts;

@@ -47,6 +47,10 @@
 #define MECH_WORLD_ERP 0.5
 /* CFM of the friction row in stiction mode: as stiff as the joints */
 #define MECH_STICTION_CFM MECH_WORLD_CFM
+/* a rod in its stop slower than this rests there: the contact's fast transient (time constant
+ * m_eff / D) is over and no sub-steps are taken (the damper force D v is then below 4 kN on
+ * the HMK 102B stops, against impact peaks of 0.5-1.5 MN), m/s */
+#define MECH_CONTACT_REST_SPEED 1e-3
 /* most sub-steps of an exchange step near an end stop */
 #define MECH_MAX_SUBSTEPS 1000
 /* a model's slide axis may differ from the pin-to-pin direction by this, rad */
@@ -895,7 +899,8 @@ static void set_step_rows(bhl_mech *mc, double hs)
     mc->h_set = hs;
 }
 
-/* is an end stop engaged now, or reached within a step h at the current rate */
+/* does a stop need sub-steps: reached within a step h at the current rate, or engaged with
+ * the rod still moving (once it rests in the stop the contact is quasi-static) */
 static int near_stop(const bhl_mech *mc)
 {
     for (int k = 0; k < 2; k++) {
@@ -904,7 +909,8 @@ static int near_stop(const bhl_mech *mc)
         double x, v, u[3], eye[3];
         cyl_motion(mc, cy, &x, &v, u, eye);
         double s = dJointGetSliderPosition(cy->slider), s1 = s + v * mc->h;
-        if (s <= cy->lo || s >= cy->hi || s1 <= cy->lo || s1 >= cy->hi) return 1;
+        int engaged = s <= cy->lo || s >= cy->hi, reached = s1 <= cy->lo || s1 >= cy->hi;
+        if ((!engaged && reached) || (engaged && fabs(v) > MECH_CONTACT_REST_SPEED)) return 1;
     }
     return 0;
 }
