@@ -8,8 +8,10 @@
 #include <stdio.h>
 #include <string.h>
 
-static int check_failures = 0;
-static int check_count = 0;
+/* one test program includes this header in one file (its main); helpers compiled apart use
+ * tests/common/check_extern.h */
+int check_failures = 0;
+int check_count = 0;
 
 #define CHECK(cond)                                                                         \
     do {                                                                                    \

@@ -1,1 +1,4 @@
-# tests/app
+# tests/app: the bhlsim command line as a user meets it
+add_test(NAME test_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:bhlsim>
+         ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_cli PROPERTIES LABELS "app;bad-input" TIMEOUT 120)
