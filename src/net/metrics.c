@@ -200,9 +200,11 @@ void bhl_metrics_update(bhl_metrics *mt, const bhl_sim_output *o, unsigned extra
             mt->window_end[k] = mt->time + mt->c.opts.impact_window;
             for (int j = 0; j < BHL_MAX_JOINTS; j++) mt->window_peak[k][j] = 0;
         }
+        /* the step's load, or its peak within the step when contact sub-steps are on */
         if (mt->window_open[k])
             for (int j = 0; j < mt->c.n_pins; j++) {
-                double f = hypot(me->pin[j][0], me->pin[j][1]);
+                double f = fmax(hypot(me->pin[j][0], me->pin[j][1]),
+                                hypot(me->pin_peak[j][0], me->pin_peak[j][1]));
                 if (f > mt->window_peak[k][j]) mt->window_peak[k][j] = f;
             }
     }

@@ -143,6 +143,8 @@ static void test_impacts(void)
         mech.pin[2][1] = 600e3; /* large, but no design load: not judged */
         /* a late peak on pin 0 outside the window */
         if (i == 600) mech.pin[0][0] = 900e3;
+        /* within one step of the window, a sub-step peak above the step's load on pin 0 */
+        mech.pin_peak[0][1] = i == 130 ? 280e3 : 0;
         bhl_metrics_update(&mt, &out, 0);
     }
     bhl_metrics_finish(&mt);
@@ -154,6 +156,7 @@ static void test_impacts(void)
     CHECK_NEAR(im->ratio, 500.0 / 300.0, 1e-12);
     CHECK_NEAR(im->time, 0.101, 1e-9);
     CHECK_NEAR(mt.worst_ratio, 500.0 / 300.0, 1e-12);
+    CHECK_NEAR(mt.window_peak[0][0], 280e3, 1e-9); /* the sub-step peak counted */
     /* a slow arrival is a placement, not an impact */
     bhl_metrics_init(&mt, &c);
     for (int i = 0; i < 300; i++) {
