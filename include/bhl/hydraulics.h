@@ -179,6 +179,10 @@ void bhl_circuit_destroy(bhl_circuit *c);
  * BHL_ENONFINITE (the message then names the time and cause: bhl_circuit_error). */
 int bhl_circuit_advance(bhl_circuit *c, const bhl_circuit_input *u0, const bhl_circuit_input *u1,
                         double h);
+/* the same to the absolute time t1 (lockstep callers pass k h exactly, so a resumed run's
+ * clock has the same bits as the original's) */
+int bhl_circuit_advance_to(bhl_circuit *c, const bhl_circuit_input *u0,
+                           const bhl_circuit_input *u1, double t1);
 const bhl_circuit_output *bhl_circuit_out(const bhl_circuit *c);
 const char *bhl_circuit_error(const bhl_circuit *c);
 
@@ -191,10 +195,12 @@ void bhl_circuit_stats(const bhl_circuit *c, long *steps, long *rhs, long *jacs)
 /* one line of solver diagnostics (step counts, failures, last step, worst component) */
 void bhl_circuit_diagnose(const bhl_circuit *c, char *buf, size_t n);
 
-/* the continuous state, for checkpoints: n doubles (bhl_circuit_state_size) */
+/* the state, for checkpoints: bhl_circuit_state_size() doubles (pressures, speed,
+ * quadratures, the last step's inputs and times) */
 int bhl_circuit_state_size(void);
 void bhl_circuit_get_state(const bhl_circuit *c, double *y);
-/* restart the integrator from a saved state at time t */
+/* restore a saved state taken at time t and restart the integrator there; a run continued
+ * from a state taken on the restart grid (opts.restart_interval) repeats the original exactly */
 int bhl_circuit_set_state(bhl_circuit *c, double t, const double *y);
 
 #endif

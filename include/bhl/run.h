@@ -37,6 +37,9 @@ typedef struct bhl_run_opts {
     int progress;               /* 1: progress on stderr */
     int keep_going_without_gnuplot; /* 1: skip the plots (with a note) when gnuplot is missing */
     volatile sig_atomic_t *stop;/* set asynchronously (SIGINT) to interrupt */
+    double checkpoint_at;       /* >= 0: save the state at the first restart-grid time >= it */
+    const char *checkpoint_path;/* where (with checkpoint_at) */
+    const char *resume_path;    /* start from this saved state instead of the initial one */
     const bhl_run_hooks *hooks;
 } bhl_run_opts;
 
@@ -59,6 +62,8 @@ typedef struct bhl_run_result {
     double pin_peak[BHL_MAX_JOINTS];  /* N */
     double pin_peak_time[BHL_MAX_JOINTS]; /* s */
     char out_dir[1024];      /* where the outputs are */
+    double checkpoint_time;  /* when the state was saved, s (-1: not saved) */
+    double start_time;       /* the first simulated instant (resumed runs: the checkpoint's), s */
 } bhl_run_result;
 
 /* the timeseries.csv row format, shared by every writer (run, serve, drive, replay) */

@@ -84,6 +84,23 @@ double bhl_sim_step_size(const bhl_sim *s);
 /* back to the initial condition it was created with */
 int bhl_sim_reset(bhl_sim *s);
 
+/* ---------------------------------------------------------------- checkpoints
+ * The whole state (clock, controls, circuit, mechanism) in memory or in a file (versioned,
+ * with the machine description's SHA-256, CRC-32).  The hydraulic integrator restarts on a
+ * fixed grid (bhl_solver_opts.restart_interval, default 0.1 s); a run continued from a state
+ * taken on that grid repeats the uninterrupted run bit for bit. */
+int bhl_sim_state_size(const bhl_sim *s);
+void bhl_sim_get_state(const bhl_sim *s, double *buf);
+int bhl_sim_set_state(bhl_sim *s, const double *buf);
+/* BHL_OK, BHL_EIO, BHL_ENOMEM */
+int bhl_sim_save(const bhl_sim *s, const char *path, char *err, size_t errlen);
+/* BHL_OK, BHL_EIO, BHL_EINVAL (not a state file, corrupt), BHL_EVERSION (another version,
+ * machine, step or payload) */
+int bhl_sim_restore(bhl_sim *s, const char *path, char *err, size_t errlen);
+/* the restart grid: a state saved at a multiple of this resumes exactly, s */
+double bhl_sim_restart_interval(const bhl_sim *s);
+double bhl_sim_payload(const bhl_sim *s);
+
 /* initial chamber pressures from the static equilibrium of the initial position */
 typedef struct bhl_sim_static {
     double p_lift_head, p_lift_rod, p_bucket_head, p_bucket_rod; /* Pa */

@@ -9,6 +9,7 @@
 static void help(FILE *f)
 {
     fputs("usage: bhlsim run SCENARIO [--out DIR] [--step S] [--no-plots] [--quiet]\n"
+          "                    [--checkpoint-at T FILE] [--resume FILE]\n"
           "\n"
           "Simulates the scenario (machine, initial position, operator inputs) and writes\n"
           "  DIR/timeseries.csv  every signal at the scenario's sample rate (units in the header)\n"
@@ -21,6 +22,10 @@ static void help(FILE *f)
           "  --step S      exchange step in seconds (overrides the scenario's step_s)\n"
           "  --no-plots    skip the plots\n"
           "  --quiet       no progress or summary on stderr\n"
+          "  --checkpoint-at T FILE   save the whole state at the first time >= T on the\n"
+          "                solver's restart grid (every 0.1 s) to FILE\n"
+          "  --resume FILE start from a saved state: the run continues exactly as the\n"
+          "                uninterrupted one would (timeseries.csv starts at its time)\n"
           "\n"
           "exit codes: 0 success, 2 bad input, 3 simulation failure, 4 I/O error, 130 interrupted\n",
           f);
@@ -46,6 +51,21 @@ int cmd_run(int argc, char **argv)
             if (app_number("run", "--step", i + 1 < argc ? argv[++i] : NULL, 1e-5, 0.01,
                            &opts.step))
                 return APP_USAGE;
+        } else if (app_is(a, "--checkpoint-at")) {
+            if (app_number("run", "--checkpoint-at", i + 1 < argc ? argv[++i] : NULL, 0, 1e6,
+                           &opts.checkpoint_at))
+                return APP_USAGE;
+            if (++i >= argc) {
+                fprintf(stderr, "bhlsim run: --checkpoint-at T needs a FILE\n");
+                return APP_USAGE;
+            }
+            opts.checkpoint_path = argv[i];
+        } else if (app_is(a, "--resume")) {
+            if (++i >= argc) {
+                fprintf(stderr, "bhlsim run: --resume needs a FILE\n");
+                return APP_USAGE;
+            }
+            opts.resume_path = argv[i];
         } else if (app_is(a, "--no-plots")) {
             opts.plots = 0;
         } else if (app_is(a, "--quiet")) {
@@ -93,6 +113,9 @@ int cmd_run(int argc, char **argv)
                     res.lift_start, res.end_of_stroke, res.max_lift_head_flow * 60000);
         fprintf(stderr, "  final pump pressure %.1f bar, engine torque %.1f N m\n",
                 res.final_pump_pressure / 1e5, res.final_engine_torque);
+        if (res.checkpoint_time >= 0)
+            fprintf(stderr, "  state saved at t = %.3f s to %s\n", res.checkpoint_time,
+                    opts.checkpoint_path);
     }
     bhl_model_free(m);
     bhl_scenario_free(sc);

@@ -59,7 +59,6 @@ struct bhl_circuit {
     double y[N_STATE];        /* state at t */
     double q[N_QUAD];         /* quadratures at t */
     double vol_fixed[BHL_N_COUNT]; /* volumes of the fixed nodes (chambers: 0) */
-    double next_restart;      /* time of the next integrator restart */
     /* inputs over the current step */
     double t0, h;
     bhl_circuit_input u0, u1;
@@ -309,7 +308,9 @@ bhl_solver_opts bhl_solver_default(void)
     o.rtol = 1e-5;          /* field notes: 0.1 bar against an rtol-1e-9 reference */
     o.atol_pressure = 100.0; /* 1 mbar */
     o.atol_speed = 1e-4;
-    o.restart_interval = 0; /* 0: never */
+    /* restarted every 0.1 s: a state saved there resumes bit-exactly (its history is gone
+     * either way); the cost is within measurement noise (docs/hydraulics.md) */
+    o.restart_interval = 0.1;
     o.max_steps = 20000;
     return o;
 }
@@ -412,7 +413,6 @@ bhl_circuit *bhl_circuit_create(const bhl_model *m, const bhl_circuit_init *init
         free(c);
         return NULL;
     }
-    c->next_restart = c->opts.restart_interval > 0 ? c->opts.restart_interval : INFINITY;
     update_outputs(c);
     return c;
 }
@@ -424,15 +424,26 @@ void bhl_circuit_destroy(bhl_circuit *c)
     free(c);
 }
 
-int bhl_circuit_advance(bhl_circuit *c, const bhl_circuit_input *u0, const bhl_circuit_input *u1,
-                        double h)
+/* is t on the restart grid (a whole multiple of the interval, within 1 ns) */
+static int on_restart_grid(double t, double interval)
+{
+    if (!(interval > 0)) return 0;
+    double q = nearbyint(t / interval);
+    return q >= 1 && fabs(t - q * interval) < 1e-9;
+}
+
+int bhl_circuit_advance_to(bhl_circuit *c, const bhl_circuit_input *u0,
+                           const bhl_circuit_input *u1, double t1)
 {
     c->u0 = *u0;
     c->u1 = *u1;
     c->t0 = c->t;
-    c->h = h;
-    double t1 = c->t + h;
+    c->h = t1 - c->t;
     char msg[256];
+    if (!(c->h > 0)) {
+        snprintf(c->error, sizeof c->error, "circuit: step to %.9f s from %.9f s", t1, c->t);
+        return BHL_EINVAL;
+    }
     if (bhl_integrator_advance(c->it, t1, c->y, c->q, msg, sizeof msg) != 0) {
         snprintf(c->error, sizeof c->error, "hydraulic solver failed at t = %.6f s: %s", c->t,
                  msg);
@@ -447,16 +458,20 @@ int bhl_circuit_advance(bhl_circuit *c, const bhl_circuit_input *u0, const bhl_c
         }
     }
     /* restart the integrator on a fixed time grid: its history is then a function of the
-     * state alone there, so a run resumed from a checkpoint repeats the original exactly */
-    if (c->t >= c->next_restart - 1e-12) {
-        if (bhl_integrator_reinit(c->it, c->t, c->y, c->q) != 0) {
-            snprintf(c->error, sizeof c->error, "integrator restart failed at t = %.6f s", c->t);
-            return BHL_ESOLVER;
-        }
-        c->next_restart += c->opts.restart_interval;
+     * state alone there, so a run resumed from a state saved there repeats the original */
+    if (on_restart_grid(c->t, c->opts.restart_interval) &&
+        bhl_integrator_reinit(c->it, c->t, c->y, c->q) != 0) {
+        snprintf(c->error, sizeof c->error, "integrator restart failed at t = %.6f s", c->t);
+        return BHL_ESOLVER;
     }
     update_outputs(c);
     return BHL_OK;
+}
+
+int bhl_circuit_advance(bhl_circuit *c, const bhl_circuit_input *u0, const bhl_circuit_input *u1,
+                        double h)
+{
+    return bhl_circuit_advance_to(c, u0, u1, c->t + h);
 }
 
 const bhl_circuit_output *bhl_circuit_out(const bhl_circuit *c)
@@ -498,27 +513,46 @@ void bhl_circuit_diagnose(const bhl_circuit *c, char *buf, size_t n)
              d.worst < BHL_N_COUNT ? bhl_node_name(d.worst) : "engine speed", d.worst_err);
 }
 
+/* the saved state: pressures and speed, quadratures, then the last step's inputs (the
+ * outputs at t depend on them) */
+#define N_INPUT ((int)(sizeof(bhl_circuit_input) / sizeof(double)))
+
 int bhl_circuit_state_size(void)
 {
-    return N_STATE + N_QUAD;
+    return N_STATE + N_QUAD + 2 * N_INPUT + 3;
+}
+
+static void put_input(double *d, const bhl_circuit_input *u)
+{
+    memcpy(d, u, sizeof *u);
 }
 
 void bhl_circuit_get_state(const bhl_circuit *c, double *y)
 {
     memcpy(y, c->y, sizeof c->y);
-    memcpy(y + N_STATE, c->q, sizeof c->q);
+    y += N_STATE;
+    memcpy(y, c->q, sizeof c->q);
+    y += N_QUAD;
+    put_input(y, &c->u0);
+    put_input(y + N_INPUT, &c->u1);
+    y += 2 * N_INPUT;
+    y[0] = c->t;
+    y[1] = c->t0;
+    y[2] = c->h;
 }
 
 int bhl_circuit_set_state(bhl_circuit *c, double t, const double *y)
 {
+    const double *p = y + N_STATE + N_QUAD;
+    if (p[2 * N_INPUT] != t) return BHL_EINVAL;
     memcpy(c->y, y, sizeof c->y);
     memcpy(c->q, y + N_STATE, sizeof c->q);
+    memcpy(&c->u0, p, sizeof c->u0);
+    memcpy(&c->u1, p + N_INPUT, sizeof c->u1);
     c->t = t;
+    c->t0 = p[2 * N_INPUT + 1];
+    c->h = p[2 * N_INPUT + 2];
     if (bhl_integrator_reinit(c->it, t, c->y, c->q) != 0) return BHL_ESOLVER;
-    if (c->opts.restart_interval > 0) {
-        double k = floor(t / c->opts.restart_interval + 1e-9) + 1.0;
-        c->next_restart = k * c->opts.restart_interval;
-    }
     update_outputs(c);
     return BHL_OK;
 }

@@ -27,6 +27,7 @@ struct bhl_integrator {
     int n_groups;
     double *scale, *ytmp, *ftmp;
     long jac_rhs;
+    long base_steps, base_rhs, base_jacs; /* counts before the last restart */
     char msg[256]; /* the solver's last error message */
 };
 
@@ -220,6 +221,15 @@ int bhl_integrator_advance(bhl_integrator *it, double t1, double *y, double *q, 
 
 int bhl_integrator_reinit(bhl_integrator *it, double t0, const double *y0, const double *q0)
 {
+    /* CVODES zeroes its counters on re-initialisation: keep them */
+    long s = 0, r = 0, j = 0, rls = 0;
+    CVodeGetNumSteps(it->mem, &s);
+    CVodeGetNumRhsEvals(it->mem, &r);
+    CVodeGetNumJacEvals(it->mem, &j);
+    CVodeGetNumLinRhsEvals(it->mem, &rls);
+    it->base_steps += s;
+    it->base_rhs += r + rls;
+    it->base_jacs += j;
     memcpy(N_VGetArrayPointer(it->y), y0, sizeof(double) * (size_t)it->n);
     if (CVodeReInit(it->mem, t0, it->y) != CV_SUCCESS) return -1;
     if (it->nq > 0) {
@@ -242,9 +252,9 @@ void bhl_integrator_stats(const bhl_integrator *it, long *steps, long *rhs, long
     CVodeGetNumRhsEvals(it->mem, &r);
     CVodeGetNumJacEvals(it->mem, &j);
     CVodeGetNumLinRhsEvals(it->mem, &rls);
-    if (steps) *steps = s;
-    if (rhs) *rhs = r + rls + it->jac_rhs;
-    if (jacs) *jacs = j;
+    if (steps) *steps = it->base_steps + s;
+    if (rhs) *rhs = it->base_rhs + r + rls + it->jac_rhs;
+    if (jacs) *jacs = it->base_jacs + j;
 }
 
 void bhl_integrator_diagnose(const bhl_integrator *it, bhl_integrator_diag *d)

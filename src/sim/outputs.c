@@ -231,18 +231,19 @@ bhl_outputs *bhl_outputs_create(const bhl_model *m, const bhl_scenario *sc, cons
     bhl_metrics_config_from_model(&mc, m, bhl_sim_step_size(sim), m->mech.n_joints);
     if (o->have_design) bhl_metrics_config_design(&mc, &o->design);
     bhl_metrics_init(&o->metrics, &mc);
-    /* t = 0 */
+    /* the first instant: t = 0, or a resumed run's checkpoint time */
     const bhl_mech_output *mo = bhl_sim_out(sim)->mech;
+    double t0 = bhl_sim_out(sim)->t;
     o->x0 = mo->x_lift;
     o->lift_start = o->end_of_stroke = -1;
     current_row(o, o->cur);
-    o->prev_t = 0;
+    o->prev_t = t0;
     if (bhl_csv_header(o->csv, m) || bhl_csv_write(o->csv, m, o->cur)) {
         snprintf(err, errlen, "%s: write failed: %s", path, strerror(errno));
         bhl_outputs_destroy(o);
         return NULL;
     }
-    o->next_sample = 1;
+    o->next_sample = lround(floor(t0 * sc->sample_hz + 1e-6)) + 1;
     for (int j = 0; j < m->mech.n_joints; j++) o->pin_peak[j] = hypot(mo->pin[j][0], mo->pin[j][1]);
     return o;
 }
@@ -276,8 +277,11 @@ int bhl_outputs_step(bhl_outputs *o)
         double ts = (double)o->next_sample * dt_sample;
         if (ts > t + 1e-9 * dt_sample) break;
         double w = t > o->prev_t ? (ts - o->prev_t) / (t - o->prev_t) : 1.0;
-        if (w > 1) w = 1;
-        for (int i = 0; i < o->ncol; i++) o->row[i] = o->prev[i] + (o->cur[i] - o->prev[i]) * w;
+        if (w > 1 - 1e-9) /* a sample on a step: its values exactly */
+            memcpy(o->row, o->cur, sizeof(double) * (size_t)o->ncol);
+        else
+            for (int i = 0; i < o->ncol; i++)
+                o->row[i] = o->prev[i] + (o->cur[i] - o->prev[i]) * w;
         o->row[0] = ts;
         o->row[COL_WARNINGS] = o->cur[COL_WARNINGS];
         if (bhl_csv_write(o->csv, o->m, o->row)) return -1;

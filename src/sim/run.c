@@ -21,6 +21,7 @@ bhl_run_opts bhl_run_default_opts(void)
     memset(&o, 0, sizeof o);
     o.plots = 1;
     o.keep_going_without_gnuplot = 1;
+    o.checkpoint_at = -1;
     return o;
 }
 
@@ -97,10 +98,39 @@ int bhl_run(const bhl_scenario *sc, const bhl_model *m, const bhl_run_opts *opts
     bhl_sim *sim = bhl_sim_create(m, &init, err, errlen);
     if (!sim) return BHL_EINVAL;
     double h = init.step;
-    long n_steps = lround(sc->duration / h);
-    bhl_sim_set_controls(sim, &(bhl_controls){0});
+    long n_steps = lround(sc->duration / h), k0 = 0;
     bhl_controls u0 = controls_at(sc, 0.0);
     bhl_sim_set_controls(sim, &u0);
+    res->checkpoint_time = -1;
+    /* a resumed run starts where its state was saved */
+    if (opts.resume_path) {
+        int rc = bhl_sim_restore(sim, opts.resume_path, err, errlen);
+        if (rc != BHL_OK) {
+            bhl_sim_destroy(sim);
+            return rc == BHL_EIO ? BHL_EIO : BHL_EINVAL;
+        }
+        k0 = (long)bhl_sim_out(sim)->step;
+        if (k0 >= n_steps) {
+            snprintf(err, errlen, "%s: saved at t = %.3f s, at or after the scenario's end (%g s)",
+                     opts.resume_path, k0 * h, sc->duration);
+            bhl_sim_destroy(sim);
+            return BHL_EINVAL;
+        }
+    }
+    res->start_time = k0 * h;
+    /* the checkpoint: on the integrator's restart grid, where a resumed run repeats this one */
+    long k_ck = -1;
+    if (opts.checkpoint_at >= 0 && opts.checkpoint_path) {
+        double grid = bhl_sim_restart_interval(sim);
+        double tc = grid > 0 ? ceil(opts.checkpoint_at / grid - 1e-9) * grid : opts.checkpoint_at;
+        k_ck = lround(tc / h);
+        if (k_ck <= k0 || k_ck > n_steps) {
+            snprintf(err, errlen, "--checkpoint-at %g: must fall inside the run (%g .. %g s)",
+                     opts.checkpoint_at, k0 * h, sc->duration);
+            bhl_sim_destroy(sim);
+            return BHL_EINVAL;
+        }
+    }
 
     /* the temporary output directory */
     char tmp[1100];
@@ -129,7 +159,7 @@ int bhl_run(const bhl_scenario *sc, const bhl_model *m, const bhl_run_opts *opts
 
     progress pr = {opts.progress, bhl_now(), 0};
     double wall0 = bhl_now();
-    for (long k = 0; k < n_steps; k++) {
+    for (long k = k0; k < n_steps; k++) {
         if (opts.stop && *opts.stop) {
             snprintf(err, errlen, "interrupted at t = %.3f s (step %ld of %ld); nothing written",
                      k * h, k, n_steps);
@@ -153,6 +183,11 @@ int bhl_run(const bhl_scenario *sc, const bhl_model *m, const bhl_run_opts *opts
             rc = opts.hooks->step(opts.hooks->user, sim);
             if (rc) break;
         }
+        if (k + 1 == k_ck) {
+            rc = bhl_sim_save(sim, opts.checkpoint_path, err, errlen);
+            if (rc != BHL_OK) break;
+            res->checkpoint_time = bhl_sim_out(sim)->t;
+        }
         progress_update(&pr, bhl_sim_out(sim)->t, sc->duration, 0);
     }
     res->wall_time = bhl_now() - wall0;
@@ -161,7 +196,7 @@ int bhl_run(const bhl_scenario *sc, const bhl_model *m, const bhl_run_opts *opts
         goto done;
     }
     progress_update(&pr, sc->duration, sc->duration, pr.t_last > 0);
-    res->realtime_factor = res->wall_time > 0 ? sc->duration / res->wall_time : 0;
+    res->realtime_factor = res->wall_time > 0 ? (sc->duration - k0 * h) / res->wall_time : 0;
     rc = bhl_outputs_finish(out, res, opts.plots, err, errlen);
     if (rc) goto done;
     if (opts.hooks && opts.hooks->finish) {

@@ -215,7 +215,7 @@ int bhl_sim_step(bhl_sim *s, const bhl_controls *u)
     u1.spool_lift = u->spool_lift;
     u1.spool_bucket = u->spool_bucket;
     double t0 = bhl_now();
-    int rc = bhl_circuit_advance(s->c, &u0, &u1, h);
+    int rc = bhl_circuit_advance_to(s->c, &u0, &u1, (double)(s->out.step + 1) * h);
     double t1 = bhl_now();
     s->wall_circuit += t1 - t0;
     if (rc != BHL_OK) {
@@ -299,6 +299,42 @@ const bhl_mech *bhl_sim_mech(const bhl_sim *s)
 double bhl_sim_step_size(const bhl_sim *s)
 {
     return s->init.step;
+}
+
+double bhl_sim_restart_interval(const bhl_sim *s)
+{
+    return s->init.solver.restart_interval;
+}
+
+double bhl_sim_payload(const bhl_sim *s)
+{
+    return s->init.payload_kg;
+}
+
+int bhl_sim_set_state(bhl_sim *s, const double *buf)
+{
+    double t = buf[0] * s->init.step;
+    int nc = bhl_circuit_state_size();
+    if (!(buf[0] >= 0) || buf[0] != floor(buf[0])) {
+        snprintf(s->error, sizeof s->error, "state: step index %g is not a whole number", buf[0]);
+        return BHL_EINVAL;
+    }
+    if (bhl_circuit_set_state(s->c, t, buf + 4) != BHL_OK) {
+        snprintf(s->error, sizeof s->error, "state: the circuit's clock is not at t = %.9f s", t);
+        return BHL_EINVAL;
+    }
+    if (bhl_mech_set_state(s->mech, buf + 4 + nc) != BHL_OK) {
+        snprintf(s->error, sizeof s->error, "state: the mechanism refused it");
+        return BHL_EINVAL;
+    }
+    s->out.step = (uint64_t)buf[0];
+    s->out.t = t;
+    s->u_prev.throttle = buf[1];
+    s->u_prev.spool_lift = buf[2];
+    s->u_prev.spool_bucket = buf[3];
+    s->out.controls = s->u_prev;
+    s->out.warnings = warnings(s);
+    return BHL_OK;
 }
 
 int bhl_sim_reset(bhl_sim *s)

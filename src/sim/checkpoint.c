@@ -1,0 +1,153 @@
+/* checkpoint.c: the machine's whole state in memory and in a file (versioned, with the machine
+ * description's hash, CRC-32 checked).  A run resumed from a state saved on the integrator's
+ * restart grid repeats the uninterrupted run bit for bit (tests/sim/test_checkpoint.c). */
+#include "bhl/sim.h"
+
+#include "common/util.h"
+#include "net/wire.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#define MAGIC "BHLSTATE"
+#define VERSION 1u
+/* magic, version, count, machine sha256, step, payload, time, step index */
+#define HEADER (8 + 4 + 4 + 64 + 8 + 8 + 8 + 8)
+#define MAX_DOUBLES 65536
+
+/* layout of the state vector: step index, controls (3), circuit, mechanism */
+int bhl_sim_state_size(const bhl_sim *s)
+{
+    return 4 + bhl_circuit_state_size() + bhl_mech_state_size(bhl_sim_mech(s));
+}
+
+void bhl_sim_get_state(const bhl_sim *s, double *buf)
+{
+    const bhl_sim_output *o = bhl_sim_out(s);
+    buf[0] = (double)o->step;
+    buf[1] = o->controls.throttle;
+    buf[2] = o->controls.spool_lift;
+    buf[3] = o->controls.spool_bucket;
+    bhl_circuit_get_state(bhl_sim_circuit(s), buf + 4);
+    bhl_mech_get_state(bhl_sim_mech(s), buf + 4 + bhl_circuit_state_size());
+}
+
+int bhl_sim_save(const bhl_sim *s, const char *path, char *err, size_t errlen)
+{
+    int n = bhl_sim_state_size(s);
+    size_t len = HEADER + 8 * (size_t)n + 4;
+    uint8_t *b = malloc(len);
+    double *st = malloc(sizeof(double) * (size_t)n);
+    if (!b || !st) {
+        free(b);
+        free(st);
+        snprintf(err, errlen, "%s: out of memory", path);
+        return BHL_ENOMEM;
+    }
+    bhl_sim_get_state(s, st);
+    const bhl_model *m = bhl_sim_model(s);
+    const bhl_sim_output *o = bhl_sim_out(s);
+    memcpy(b, MAGIC, 8);
+    bhl_put_u32(b + 8, VERSION);
+    bhl_put_u32(b + 12, (uint32_t)n);
+    memcpy(b + 16, m->sha256, 64);
+    bhl_put_f64(b + 80, bhl_sim_step_size(s));
+    bhl_put_f64(b + 88, bhl_sim_payload(s));
+    bhl_put_f64(b + 96, o->t);
+    bhl_put_u64(b + 104, o->step);
+    for (int i = 0; i < n; i++) bhl_put_f64(b + HEADER + 8 * (size_t)i, st[i]);
+    bhl_put_u32(b + len - 4, bhl_crc32(0, b, len - 4));
+    free(st);
+    bhl_afile f;
+    int rc = BHL_OK;
+    if (bhl_afile_open(&f, path) != 0) {
+        snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
+        rc = BHL_EIO;
+    } else {
+        fwrite(b, 1, len, f.f);
+        if (bhl_afile_commit(&f) != 0) {
+            snprintf(err, errlen, "%s: write failed: %s", path, strerror(errno));
+            rc = BHL_EIO;
+        }
+    }
+    free(b);
+    return rc;
+}
+
+int bhl_sim_restore(bhl_sim *s, const char *path, char *err, size_t errlen)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        return BHL_EIO;
+    }
+    struct stat st;
+    if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode) || st.st_size < HEADER + 4 ||
+        st.st_size > HEADER + 8 * MAX_DOUBLES + 4) {
+        fclose(f);
+        snprintf(err, errlen, "%s: not a bhlsim state file (size)", path);
+        return BHL_EINVAL;
+    }
+    size_t len = (size_t)st.st_size;
+    uint8_t *b = malloc(len);
+    if (!b) {
+        fclose(f);
+        snprintf(err, errlen, "%s: out of memory", path);
+        return BHL_ENOMEM;
+    }
+    size_t got = fread(b, 1, len, f);
+    fclose(f);
+    int rc = BHL_OK;
+    const bhl_model *m = bhl_sim_model(s);
+    int n = bhl_sim_state_size(s);
+    if (got != len || memcmp(b, MAGIC, 8) != 0) {
+        snprintf(err, errlen, "%s: not a bhlsim state file", path);
+        rc = BHL_EINVAL;
+    } else if (bhl_get_u32(b + len - 4) != bhl_crc32(0, b, len - 4)) {
+        snprintf(err, errlen, "%s: corrupt (CRC mismatch)", path);
+        rc = BHL_EINVAL;
+    } else if (bhl_get_u32(b + 8) != VERSION) {
+        snprintf(err, errlen, "%s: state file version %u (this bhlsim reads %u)", path,
+                 bhl_get_u32(b + 8), VERSION);
+        rc = BHL_EVERSION;
+    } else if (memcmp(b + 16, m->sha256, 64) != 0) {
+        snprintf(err, errlen, "%s: saved for another machine description (sha256 %.12s..., this "
+                 "one %.12s...)", path, (const char *)(b + 16), m->sha256);
+        rc = BHL_EVERSION;
+    } else if (bhl_get_f64(b + 80) != bhl_sim_step_size(s) ||
+               bhl_get_f64(b + 88) != bhl_sim_payload(s)) {
+        snprintf(err, errlen, "%s: saved with step %g s and payload %g kg, not %g s and %g kg",
+                 path, bhl_get_f64(b + 80), bhl_get_f64(b + 88), bhl_sim_step_size(s),
+                 bhl_sim_payload(s));
+        rc = BHL_EVERSION;
+    } else if ((int)bhl_get_u32(b + 12) != n || len != HEADER + 8 * (size_t)n + 4) {
+        snprintf(err, errlen, "%s: holds %u state values, this machine has %d", path,
+                 bhl_get_u32(b + 12), n);
+        rc = BHL_EVERSION;
+    }
+    if (rc == BHL_OK) {
+        double *v = malloc(sizeof(double) * (size_t)n);
+        if (!v) {
+            rc = BHL_ENOMEM;
+        } else {
+            int finite = 1;
+            for (int i = 0; i < n; i++) {
+                v[i] = bhl_get_f64(b + HEADER + 8 * (size_t)i);
+                finite &= isfinite(v[i]) != 0;
+            }
+            if (!finite || v[0] != (double)bhl_get_u64(b + 104)) {
+                snprintf(err, errlen, "%s: inconsistent state values", path);
+                rc = BHL_EINVAL;
+            } else if ((rc = bhl_sim_set_state(s, v)) != BHL_OK) {
+                snprintf(err, errlen, "%s: cannot restore: %s", path, bhl_sim_error(s));
+            }
+            free(v);
+        }
+    }
+    free(b);
+    return rc;
+}

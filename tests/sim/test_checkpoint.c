@@ -1,0 +1,223 @@
+/* test_checkpoint.c: the whole state saved and restored.
+ *  - a run checkpointed at t and resumed from the file gives timeseries.csv byte-identical to
+ *    the uninterrupted run's from t on;
+ *  - the full state trajectory of the verification run hashes the same in three runs and in a
+ *    checkpointed/resumed run, and (on a CPU like the one that recorded it) equals the golden
+ *    hash in tests/data/golden/verification_state.txt;
+ *  - damaged or foreign state files are refused with clear messages. */
+#include "bhl/run.h"
+#include "bhl/sim.h"
+#include "check.h"
+#include "common/cases.h"
+#include "common/util.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define SRC BHL_SOURCE_DIR
+#define GOLDEN SRC "/tests/data/golden/verification_state.txt"
+
+static bhl_controls thesis_inputs(double t)
+{
+    bhl_controls u;
+    u.throttle = t < 0.7 ? 0 : t < 2.0 ? (t - 0.7) / 1.3 : 1;
+    u.spool_lift = t < 3 ? 0 : t < 5 ? 8.73e-3 * (t - 3) / 2 : 8.73e-3;
+    u.spool_bucket = 0;
+    return u;
+}
+
+/* CRC-32 of every state vector, steps k0+1 .. 10000; saves at `save_at` when > 0 */
+static uint32_t trajectory(const bhl_model *m, const char *resume, long save_at, const char *path)
+{
+    char err[512];
+    bhl_sim_init in = bhl_sim_default_init(m);
+    bhl_sim *s = bhl_sim_create(m, &in, err, sizeof err);
+    CHECK(s != NULL);
+    if (!s) return 0;
+    if (resume) CHECK(bhl_sim_restore(s, resume, err, sizeof err) == BHL_OK);
+    int n = bhl_sim_state_size(s);
+    double *st = malloc(sizeof(double) * (size_t)n);
+    uint32_t crc = 0;
+    for (long k = (long)bhl_sim_out(s)->step; k < 10000; k++) {
+        bhl_controls u = thesis_inputs((k + 1) * 1e-3);
+        if (bhl_sim_step(s, &u) != BHL_OK) {
+            CHECK(0);
+            break;
+        }
+        if (k + 1 == save_at) CHECK(bhl_sim_save(s, path, err, sizeof err) == BHL_OK);
+        /* the trajectory from t = 5 s on, so the resumed run covers the same span */
+        if (k + 1 > 5000) {
+            bhl_sim_get_state(s, st);
+            crc = bhl_crc32(crc, st, sizeof(double) * (size_t)n);
+        }
+    }
+    free(st);
+    bhl_sim_destroy(s);
+    return crc;
+}
+
+/* the CPU features glibc's libm dispatches on: a golden hash holds only on a CPU alike */
+static void cpu_flags(char *buf, size_t n)
+{
+    FILE *f = fopen("/proc/cpuinfo", "r");
+    int fma = 0, avx2 = 0, avx512 = 0;
+    char line[8192];
+    while (f && fgets(line, sizeof line, f)) {
+        if (strncmp(line, "flags", 5) != 0) continue;
+        fma = strstr(line, " fma") != NULL;
+        avx2 = strstr(line, " avx2") != NULL;
+        avx512 = strstr(line, " avx512f") != NULL;
+        break;
+    }
+    if (f) fclose(f);
+    snprintf(buf, n, "fma=%d avx2=%d avx512f=%d", fma, avx2, avx512);
+}
+
+static void test_trajectory(const bhl_model *m)
+{
+    uint32_t h1 = trajectory(m, NULL, 5000, "checkpoint-5s.bhl");
+    uint32_t h2 = trajectory(m, NULL, 0, NULL);
+    uint32_t h3 = trajectory(m, NULL, 0, NULL);
+    uint32_t hr = trajectory(m, "checkpoint-5s.bhl", 0, NULL);
+    printf("state trajectory CRC-32 (5-10 s): %08x %08x %08x, resumed %08x\n", h1, h2, h3, hr);
+    CHECK(h1 == h2 && h2 == h3);
+    CHECK(hr == h1);
+    char flags[128], line[256], gflags[128] = "";
+    unsigned golden = 0;
+    cpu_flags(flags, sizeof flags);
+    FILE *g = fopen(GOLDEN, "r");
+    while (g && fgets(line, sizeof line, g)) {
+        if (!strncmp(line, "crc32 ", 6)) golden = (unsigned)strtoul(line + 6, NULL, 16);
+        if (!strncmp(line, "cpu ", 4)) snprintf(gflags, sizeof gflags, "%.*s", (int)strcspn(line + 4, "\n"), line + 4);
+    }
+    if (g) fclose(g);
+    if (getenv("BHL_GOLDEN_UPDATE")) {
+        FILE *w = fopen(GOLDEN, "w");
+        CHECK(w != NULL);
+        if (w) {
+            fprintf(w, "# tests/sim/test_checkpoint.c: CRC-32 of the verification inputs' state "
+                       "trajectory, 5-10 s\n# regenerate: BHL_GOLDEN_UPDATE=1 "
+                       "build/tests/sim/test_checkpoint\ncrc32 %08x\ncpu %s\n",
+                    h1, flags);
+            fclose(w);
+        }
+        return;
+    }
+    CHECK(golden != 0);
+    if (strcmp(gflags, flags) != 0) {
+        printf("golden hash recorded on a CPU with %s, this one has %s: compared runs only\n",
+               gflags, flags);
+        return;
+    }
+    if (h1 != golden)
+        fprintf(stderr, "the trajectory changed (golden %08x): if the physics changed on purpose, "
+                        "BHL_GOLDEN_UPDATE=1 regenerates it\n",
+                golden);
+    CHECK(h1 == golden);
+}
+
+/* checkpoint and resume through bhl_run: the CSVs line up byte for byte */
+static void test_run_resume(void)
+{
+    char err[1024], dump[4096];
+    bhl_scenario *sc = bhl_scenario_load(SRC "/scenarios/case_study_1000kg.json", err, sizeof err);
+    CHECK(sc != NULL);
+    if (!sc) return;
+    bhl_model *m = bhl_model_load(sc->machine_path, err, sizeof err);
+    CHECK(m != NULL);
+    bhl_run_result r;
+    bhl_run_opts o = bhl_run_default_opts();
+    o.plots = 0;
+    o.out_dir = "ckpt-full";
+    o.checkpoint_at = 4.95; /* saved at 5.0 s: the next point of the restart grid */
+    o.checkpoint_path = "ckpt-run.bhl";
+    CHECK(bhl_run(sc, m, &o, &r, err, sizeof err, dump, sizeof dump) == BHL_OK);
+    CHECK_NEAR(r.checkpoint_time, 5.0, 1e-9);
+    o = bhl_run_default_opts();
+    o.plots = 0;
+    o.out_dir = "ckpt-resumed";
+    o.resume_path = "ckpt-run.bhl";
+    CHECK(bhl_run(sc, m, &o, &r, err, sizeof err, dump, sizeof dump) == BHL_OK);
+    CHECK_NEAR(r.start_time, 5.0, 1e-12);
+    size_t na, nb;
+    char *a = cases_slurp("ckpt-full/timeseries.csv", &na);
+    char *b = cases_slurp("ckpt-resumed/timeseries.csv", &nb);
+    CHECK(a && b);
+    if (a && b) {
+        const char *from = strstr(a, "\n5.000000,");
+        const char *rb = strchr(b, '\n');
+        CHECK(from && rb);
+        if (from && rb) {
+            CHECK(strlen(from + 1) == strlen(rb + 1));
+            CHECK(strcmp(from + 1, rb + 1) == 0);
+            CHECK(strlen(rb + 1) > 10000);
+        }
+        /* and the header is the same */
+        CHECK(strncmp(a, b, (size_t)(strchr(a, '\n') - a)) == 0);
+    }
+    free(a);
+    free(b);
+    bhl_model_free(m);
+    bhl_scenario_free(sc);
+}
+
+/* damaged and foreign state files */
+static void test_bad_files(const bhl_model *m)
+{
+    char err[512];
+    bhl_sim_init in = bhl_sim_default_init(m);
+    bhl_sim *s = bhl_sim_create(m, &in, err, sizeof err);
+    CHECK(s != NULL);
+    if (!s) return;
+    size_t n;
+    char *good = cases_slurp("checkpoint-5s.bhl", &n);
+    CHECK(good && n > 100);
+    if (!good) return;
+    /* a flipped bit anywhere */
+    good[n / 2] ^= 0x10;
+    cases_write("ck-flip.bhl", good, n);
+    good[n / 2] ^= 0x10;
+    CHECK(bhl_sim_restore(s, "ck-flip.bhl", err, sizeof err) == BHL_EINVAL);
+    CHECK_STREQ(err, "ck-flip.bhl: corrupt (CRC mismatch)");
+    /* truncated */
+    cases_write("ck-short.bhl", good, n - 9);
+    CHECK(bhl_sim_restore(s, "ck-short.bhl", err, sizeof err) != BHL_OK);
+    cases_write("ck-tiny.bhl", good, 20);
+    CHECK(bhl_sim_restore(s, "ck-tiny.bhl", err, sizeof err) == BHL_EINVAL);
+    CHECK_STREQ(err, "ck-tiny.bhl: not a bhlsim state file (size)");
+    /* not a state file at all */
+    CHECK(bhl_sim_restore(s, SRC "/README.md", err, sizeof err) == BHL_EINVAL);
+    CHECK(bhl_sim_restore(s, "no-such.bhl", err, sizeof err) == BHL_EIO);
+    CHECK_STREQ(err, "no-such.bhl: cannot open: No such file or directory");
+    bhl_sim_destroy(s);
+    /* another payload (another initial condition): refused */
+    in.payload_kg = 500;
+    s = bhl_sim_create(m, &in, err, sizeof err);
+    CHECK(bhl_sim_restore(s, "checkpoint-5s.bhl", err, sizeof err) == BHL_EVERSION);
+    CHECK_STREQ(err, "checkpoint-5s.bhl: saved with step 0.001 s and payload 0 kg, not 0.001 s and "
+                     "500 kg");
+    bhl_sim_destroy(s);
+    /* another machine description: refused by its hash */
+    bhl_model other = *m;
+    memcpy(other.sha256, "0123456789ab", 12);
+    in.payload_kg = 0;
+    s = bhl_sim_create(&other, &in, err, sizeof err);
+    CHECK(bhl_sim_restore(s, "checkpoint-5s.bhl", err, sizeof err) == BHL_EVERSION);
+    CHECK(strstr(err, "saved for another machine description") != NULL);
+    bhl_sim_destroy(s);
+    free(good);
+}
+
+int main(void)
+{
+    char err[512];
+    bhl_model *m = bhl_model_load(SRC "/assets/machines/hmk102b.json", err, sizeof err);
+    CHECK(m != NULL);
+    if (!m) return CHECK_DONE();
+    test_trajectory(m);
+    test_run_resume();
+    test_bad_files(m);
+    bhl_model_free(m);
+    return CHECK_DONE();
+}
