@@ -50,6 +50,7 @@ typedef struct bhl_scenario {
     double sample_hz;        /* timeseries.csv rows per simulated second */
     int has_solver;          /* the scenario overrides solver settings */
     bhl_solver_opts solver;
+    int contact_substeps;    /* sub-steps of an exchange step at an end-stop contact (-1: default) */
     bhl_scenario_render render;
 } bhl_scenario;
 

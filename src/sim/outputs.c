@@ -170,6 +170,7 @@ struct bhl_outputs {
     int ncol;
     double *prev, *cur, *row; /* column buffers */
     double prev_t;
+    double t_offset;          /* session time at the machine's last reset, s */
     long next_sample;         /* index of the next sample time */
     /* statistics over every step */
     double x0, lift_start, end_of_stroke, max_head_flow;
@@ -186,7 +187,20 @@ struct bhl_outputs {
 static void current_row(bhl_outputs *o, double *row)
 {
     const bhl_sim_output *so = bhl_sim_out(o->sim);
-    bhl_csv_fill(o->m, so->t, &so->controls, so->hyd, so->mech, so->warnings, row);
+    bhl_csv_fill(o->m, so->t + o->t_offset, &so->controls, so->hyd, so->mech, so->warnings, row);
+}
+
+void bhl_outputs_rebase(bhl_outputs *o)
+{
+    o->t_offset = o->prev_t;
+    current_row(o, o->cur);
+    o->x0 = bhl_sim_out(o->sim)->mech->x_lift;
+    bhl_metrics_note_reset(&o->metrics);
+}
+
+double bhl_outputs_time(const bhl_outputs *o)
+{
+    return o->prev_t;
 }
 
 bhl_outputs *bhl_outputs_create(const bhl_model *m, const bhl_scenario *sc, const bhl_sim *sim,
@@ -253,7 +267,7 @@ int bhl_outputs_step(bhl_outputs *o)
     const bhl_sim_output *so = bhl_sim_out(o->sim);
     const bhl_mech_output *mo = so->mech;
     const bhl_circuit_output *h = so->hyd;
-    double t = so->t;
+    double t = so->t + o->t_offset;
     /* statistics at full step resolution */
     if (o->lift_start < 0 && fabs(mo->x_lift - o->x0) > MOVE_THRESHOLD_M) o->lift_start = t;
     if (o->end_of_stroke < 0 && mo->x_lift >= o->m->hyd.lift.stroke - EOS_TOLERANCE_M)

@@ -13,6 +13,11 @@ bhl_outputs *bhl_outputs_create(const bhl_model *m, const bhl_scenario *sc, cons
                                 const char *dir, char *err, size_t errlen);
 /* after every exchange step; -1 on a write error (errno set) */
 int bhl_outputs_step(bhl_outputs *o);
+/* the machine was reset: later rows continue on the session's clock (the state jumps, time
+ * does not) */
+void bhl_outputs_rebase(bhl_outputs *o);
+/* the session time of the last row, s */
+double bhl_outputs_time(const bhl_outputs *o);
 /* close the CSV, fill res, write summary.json and (plots = 1) the plots; a bhl_status */
 int bhl_outputs_finish(bhl_outputs *o, bhl_run_result *res, int plots, char *err, size_t errlen);
 void bhl_outputs_destroy(bhl_outputs *o);

@@ -95,6 +95,7 @@ int bhl_run(const bhl_scenario *sc, const bhl_model *m, const bhl_run_opts *opts
     init.step = opts.step > 0 ? opts.step : sc->step;
     init.engine_speed = sc->engine_speed;
     if (sc->has_solver) init.solver = sc->solver;
+    if (sc->contact_substeps >= 0) init.mech.contact_substeps = sc->contact_substeps;
     bhl_sim *sim = bhl_sim_create(m, &init, err, errlen);
     if (!sim) return BHL_EINVAL;
     double h = init.step;

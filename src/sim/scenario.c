@@ -246,6 +246,7 @@ static void load_render(bhl_jobj *root, bhl_scenario_render *r)
 static void load_solver(bhl_jobj *root, bhl_scenario *s)
 {
     s->solver = bhl_solver_default();
+    s->contact_substeps = -1;
     if (!bhl_jobj_has(root, "solver")) return;
     bhl_jobj o;
     if (bhl_jobj_object(root, "solver", &o)) return;
@@ -254,6 +255,9 @@ static void load_solver(bhl_jobj *root, bhl_scenario *s)
     bhl_jobj_num_opt(&o, "rtol", BHL_RANGE(1e-12, 1e-2), &s->solver.rtol);
     bhl_jobj_num_opt(&o, "atol_pressure_bar", BHL_RANGE(1e-12, 1), &atol_bar);
     s->solver.atol_pressure = atol_bar * 1e5;
+    long sub = -1;
+    bhl_jobj_int_opt(&o, "contact_substeps", 0, 64, &sub);
+    s->contact_substeps = (int)sub;
     bhl_jobj_end(&o);
 }
 

@@ -34,6 +34,9 @@ bhl_sim_init bhl_sim_default_init(const bhl_model *m)
     i.engine_speed = 0;
     i.solver = bhl_solver_default();
     i.mech = bhl_mech_default_opts();
+    /* end-stop contacts resolved in sub-steps: an impact's peak pin load and the pressure
+     * transient it starts then converge with the exchange step (docs/mechanism-ode.md) */
+    i.mech.contact_substeps = 16;
     return i;
 }
 

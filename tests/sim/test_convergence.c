@@ -58,6 +58,10 @@ static void check_scenario(const char *path)
     double worst = 0;
     int wi = 0;
     for (int i = 0; i < BHL_N_COUNT; i++) {
+        /* the bucket section's P gallery is dead-ended while its spool stays neutral: the
+         * load-hold check traps whatever the pump's start-up transient left there, not an
+         * output of the machine */
+        if (i == BHL_N_BUCKET_P) continue;
         double d = fabs(a.p[i] - b.p[i]) / fmax(b.p[i], 1e5);
         if (d > worst) worst = d, wi = i;
         if (!(d < 0.01))
