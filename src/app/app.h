@@ -3,6 +3,7 @@
 #define BHL_APP_APP_H
 
 #include <signal.h>
+#include <stddef.h>
 
 /* exit codes of every verb */
 enum {
@@ -28,6 +29,14 @@ int app_is(const char *arg, const char *name);
 /* parse a number option; 0 or -1 with the message printed */
 int app_number(const char *verb, const char *opt, const char *value, double lo, double hi,
                double *out);
+
+/* the bundled machine description (bhlsim serve's default) */
+const char *app_default_machine(void);
+/* argv[*i] needs a value: advance *i to it, or print the message and return -1 */
+int app_need_value(const char *verb, int argc, char **argv, int *i);
+
+/* HOST:PORT (numeric host; [v6]:port) of --to; 0 or -1 with the message printed */
+int app_host_port(const char *verb, const char *arg, char *host, size_t n, int *port);
 
 /* the verbs */
 int cmd_run(int argc, char **argv);

@@ -1,12 +1,208 @@
-/* cmd_drive.c: bhlsim drive (placeholder until the verb lands) */
+/* cmd_drive.c: bhlsim drive SCENARIO --to HOST:PORT, a scenario's inputs against a server */
 #include "app/app.h"
 
+#include "bhl/kin.h"
+#include "bhl/net.h"
+#include "bhl/run.h"
+#include "common/util.h"
+#include "net/drive.h"
+
+#include <errno.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+static void help(FILE *f)
+{
+    fputs("usage: bhlsim drive SCENARIO --to HOST:PORT [--out DIR] [--rate HZ] [--duration S]\n"
+          "                    [--quiet]\n"
+          "\n"
+          "Plays the scenario's inputs against a running `bhlsim serve` in real time, the way an\n"
+          "operator would: spool positions become lever positions (the inverse of the machine's\n"
+          "operator block), sent as input datagrams on the wall clock.  The machine is reset\n"
+          "first.  Every state that comes back is written to DIR/timeseries.csv (the columns of\n"
+          "`bhlsim run`, one row per state datagram).\n"
+          "\n"
+          "  --to HOST:PORT  the server (numeric address)\n"
+          "  --out DIR       where the received states go (default out/drive-NAME)\n"
+          "  --rate HZ       input datagrams per second (default 100)\n"
+          "  --duration S    play only the first S seconds of the scenario\n"
+          "  --quiet         no summary on stderr\n"
+          "\n"
+          "exit codes: 0 played, 2 bad input, 4 no server / another client holds the session,\n"
+          "            130 interrupted\n",
+          f);
+}
+
+typedef struct sink {
+    const bhl_model *m;
+    double payload;
+    FILE *csv;
+    double *row;
+    int write_error;
+} sink;
+
+/* a received state as a row of the run's CSV */
+static void on_state(void *ctx, const bhl_state_msg *st)
+{
+    sink *k = ctx;
+    const bhl_model *m = k->m;
+    bhl_circuit_output h;
+    bhl_mech_output mo;
+    memset(&h, 0, sizeof h);
+    memset(&mo, 0, sizeof mo);
+    for (int i = 0; i < BHL_N_COUNT && i < st->n_nodes; i++) h.p[i] = st->p[i];
+    h.engine_speed = st->engine_speed;
+    h.engine_torque = st->engine_torque;
+    h.pump_torque = st->pump_torque;
+    h.pump_flow = st->pump_flow;
+    h.pump_leak = st->pump_leak;
+    h.relief_flow = st->relief_flow;
+    h.arv_flow = st->arv_flow;
+    h.anticav_flow = st->anticav_flow;
+    h.lift_head_flow = st->lift_head_flow;
+    h.lift_rod_flow = st->lift_rod_flow;
+    h.bucket_head_flow = st->bucket_head_flow;
+    h.bucket_rod_flow = st->bucket_rod_flow;
+    h.energy_engine = st->energy_engine;
+    h.energy_relief = st->energy_relief;
+    h.lift_force = st->cyl[0].force;
+    h.bucket_force = st->cyl[1].force;
+    mo.x_lift = st->cyl[0].x;
+    mo.v_lift = st->cyl[0].v;
+    mo.friction_lift = st->cyl[0].friction;
+    mo.stop_lift = st->cyl[0].stop;
+    mo.x_bucket = st->cyl[1].x;
+    mo.v_bucket = st->cyl[1].v;
+    mo.friction_bucket = st->cyl[1].friction;
+    mo.stop_bucket = st->cyl[1].stop;
+    for (int i = 0; i < st->n_bodies && i < BHL_MAX_BODIES; i++) {
+        mo.body[i].x = st->body[i][0];
+        mo.body[i].y = st->body[i][1];
+        mo.body[i].angle = st->body[i][2];
+    }
+    for (int j = 0; j < st->n_pins && j < BHL_MAX_JOINTS; j++) {
+        mo.pin[j][0] = st->pin[j][0];
+        mo.pin[j][1] = st->pin[j][1];
+    }
+    if (st->n_bodies == m->mech.n_bodies) bhl_kin_bucket_cog(m, mo.body, k->payload, mo.bucket_cog);
+    bhl_controls u = {st->throttle, st->spool_lift, st->spool_bucket};
+    bhl_csv_fill(m, st->t, &u, &h, &mo, st->warnings, k->row);
+    if (bhl_csv_write(k->csv, m, k->row) != 0) k->write_error = 1;
+}
 
 int cmd_drive(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    fprintf(stderr, "bhlsim drive: not available in this build yet\n");
-    return APP_IO;
+    const char *scenario = NULL, *to = NULL, *out = NULL;
+    bhl_drive_opts o = bhl_drive_default_opts();
+    int quiet = 0;
+    double duration = -1;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (app_is(a, "--help") || app_is(a, "-h")) {
+            help(stdout);
+            return APP_OK;
+        } else if (app_is(a, "--duration")) {
+            if (app_number("drive", a, i + 1 < argc ? argv[++i] : NULL, 0.01, 1e6, &duration))
+                return APP_USAGE;
+        } else if (app_is(a, "--to")) {
+            if (app_need_value("drive", argc, argv, &i)) return APP_USAGE;
+            to = argv[i];
+        } else if (app_is(a, "--out")) {
+            if (app_need_value("drive", argc, argv, &i)) return APP_USAGE;
+            out = argv[i];
+        } else if (app_is(a, "--rate")) {
+            if (app_number("drive", a, i + 1 < argc ? argv[++i] : NULL, 1, 1000, &o.rate_hz))
+                return APP_USAGE;
+        } else if (app_is(a, "--quiet")) {
+            quiet = 1;
+        } else if (a[0] == '-') {
+            fprintf(stderr, "bhlsim drive: unknown option \"%s\" (bhlsim drive --help)\n", a);
+            return APP_USAGE;
+        } else if (!scenario) {
+            scenario = a;
+        } else {
+            fprintf(stderr, "bhlsim drive: one scenario at a time\n");
+            return APP_USAGE;
+        }
+    }
+    if (!scenario || !to) {
+        help(stderr);
+        return APP_USAGE;
+    }
+    char host[256], err[1024];
+    int port;
+    if (app_host_port("drive", to, host, sizeof host, &port)) return APP_USAGE;
+    bhl_scenario *sc = bhl_scenario_load(scenario, err, sizeof err);
+    if (!sc) {
+        fprintf(stderr, "%s\n", err);
+        return APP_USAGE;
+    }
+    bhl_model *m = bhl_model_load(sc->machine_path, err, sizeof err);
+    if (!m || bhl_scenario_check_machine(sc, m, err, sizeof err) != 0) {
+        fprintf(stderr, "%s\n", err);
+        bhl_model_free(m);
+        bhl_scenario_free(sc);
+        return APP_USAGE;
+    }
+    if (duration > 0 && duration < sc->duration) sc->duration = duration;
+    char dir[1024], tmp[1100], csv[1200];
+    if (out) snprintf(dir, sizeof dir, "%s", out);
+    else snprintf(dir, sizeof dir, "out/drive-%s", sc->name);
+    snprintf(tmp, sizeof tmp, "%s.tmp-%ld", dir, (long)getpid());
+    snprintf(csv, sizeof csv, "%s/timeseries.csv", tmp);
+    int code = APP_OK;
+    sink k = {m, sc->payload_kg, NULL, NULL, 0};
+    k.row = calloc(BHL_CSV_MAX_COLUMNS, sizeof(double));
+    bhl_client *c = NULL;
+    if (bhl_mkdirs(tmp) != 0 || !(k.csv = fopen(csv, "w")) || !k.row ||
+        bhl_csv_header(k.csv, m) != 0) {
+        fprintf(stderr, "bhlsim drive: %s: %s\n", dir, strerror(errno));
+        code = APP_IO;
+        goto done;
+    }
+    c = bhl_client_open(host, port, err, sizeof err);
+    if (!c) {
+        fprintf(stderr, "bhlsim drive: %s\n", err);
+        code = APP_IO;
+        goto done;
+    }
+    app_catch_signals();
+    bhl_drive_result res;
+    int rc = bhl_drive_run(c, &m->op, &sc->throttle, &sc->spool_lift, &sc->spool_bucket,
+                           sc->duration, &o, on_state, &k, &app_stop, &res, err, sizeof err);
+    if (rc != BHL_OK) {
+        fprintf(stderr, "bhlsim drive: %s\n", rc == BHL_EINTR ? "interrupted; nothing written" : err);
+        code = app_exit_code(rc);
+        goto done;
+    }
+    if (fclose(k.csv) != 0 || k.write_error) {
+        k.csv = NULL;
+        fprintf(stderr, "bhlsim drive: %s: write failed\n", csv);
+        code = APP_IO;
+        goto done;
+    }
+    k.csv = NULL;
+    /* the previous directory is replaced only by a complete one */
+    bhl_rmtree(dir);
+    if (rename(tmp, dir) != 0) {
+        fprintf(stderr, "bhlsim drive: %s: %s\n", dir, strerror(errno));
+        code = APP_IO;
+        goto done;
+    }
+    if (!quiet)
+        fprintf(stderr,
+                "bhlsim drive: %s for %.1f s: %lu inputs sent, %lu states received -> %s/"
+                "timeseries.csv%s\n",
+                sc->name, sc->duration, res.sent, res.states, dir,
+                res.unreachable ? " (some spool values are not reachable by the levers)" : "");
+done:
+    if (k.csv) fclose(k.csv);
+    if (code != APP_OK) bhl_rmtree(tmp);
+    free(k.row);
+    bhl_client_close(c);
+    bhl_model_free(m);
+    bhl_scenario_free(sc);
+    return code;
 }

@@ -1,12 +1,114 @@
-/* cmd_joystick.c: bhlsim joystick (placeholder until the verb lands) */
+/* cmd_joystick.c: bhlsim joystick --to HOST:PORT, a person drives the machine */
 #include "app/app.h"
 
+#include "bhl/net.h"
+#include "net/joystick.h"
+
+#include <math.h>
 #include <stdio.h>
+#include <unistd.h>
+
+static void help(FILE *f)
+{
+    fputs("usage: bhlsim joystick --to HOST:PORT [--device /dev/input/eventN] [--keyboard]\n"
+          "                       [--rate HZ]\n"
+          "\n"
+          "Bridges a joystick or game controller (Linux evdev) or, without one, the keyboard of\n"
+          "this terminal to a running `bhlsim serve`, so a person can drive the machine.\n"
+          "\n"
+          "  joystick: lift = Y axis (pull back to raise), bucket = X axis, throttle = Z or\n"
+          "            throttle axis; trigger/south held = reset, start toggles pause\n"
+          "  keyboard: w/s lift lever +-, a/d bucket lever -+, space centres both,\n"
+          "            +/- throttle, r reset, p pause/resume, q quit\n"
+          "\n"
+          "  --to HOST:PORT  the server (numeric address)\n"
+          "  --device PATH   the input device (default: the first joystick-like device)\n"
+          "  --keyboard      use the keyboard even when a joystick is present\n"
+          "  --rate HZ       input datagrams per second (default 100)\n"
+          "\n"
+          "exit codes: 0 quit, 2 bad input, 4 no device / no server\n",
+          f);
+}
+
+/* one status line on the terminal */
+static void show(void *ctx, const bhl_hands *h, const bhl_state_msg *st)
+{
+    (void)ctx;
+    if (!st) return;
+    fprintf(stderr,
+            "\r  lift %+5.2f  bucket %+5.2f  throttle %4.2f | t %7.2f s  %5.0f rpm  lift %5.0f mm  "
+            "head %5.1f bar%s%s  ",
+            h->lift, h->bucket, h->throttle, st->t, st->engine_speed * 30 / M_PI,
+            st->cyl[0].x * 1e3, st->p[BHL_N_LIFT_HEAD] / 1e5, h->paused ? "  PAUSED" : "",
+            (st->warnings & BHL_WARN_WATCHDOG) ? "  WATCHDOG" : "");
+}
 
 int cmd_joystick(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    fprintf(stderr, "bhlsim joystick: not available in this build yet\n");
-    return APP_IO;
+    const char *to = NULL;
+    bhl_joy_opts jo = bhl_joy_default_opts();
+    int keyboard = 0;
+    double rate = 100;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (app_is(a, "--help") || app_is(a, "-h")) {
+            help(stdout);
+            return APP_OK;
+        } else if (app_is(a, "--to")) {
+            if (app_need_value("joystick", argc, argv, &i)) return APP_USAGE;
+            to = argv[i];
+        } else if (app_is(a, "--device")) {
+            if (app_need_value("joystick", argc, argv, &i)) return APP_USAGE;
+            jo.device = argv[i];
+        } else if (app_is(a, "--keyboard")) {
+            keyboard = 1;
+        } else if (app_is(a, "--rate")) {
+            if (app_number("joystick", a, i + 1 < argc ? argv[++i] : NULL, 1, 1000, &rate))
+                return APP_USAGE;
+        } else {
+            fprintf(stderr, "bhlsim joystick: unknown argument \"%s\" (bhlsim joystick --help)\n", a);
+            return APP_USAGE;
+        }
+    }
+    if (!to) {
+        help(stderr);
+        return APP_USAGE;
+    }
+    char host[256], err[1024];
+    int port;
+    if (app_host_port("joystick", to, host, sizeof host, &port)) return APP_USAGE;
+    bhl_joystick *j = NULL;
+    bhl_keyboard *k = NULL;
+    if (!keyboard) {
+        j = bhl_joystick_open(&jo, err, sizeof err);
+        if (!j && jo.device) {
+            fprintf(stderr, "bhlsim joystick: %s\n", err);
+            return APP_IO;
+        }
+    }
+    if (!j) {
+        k = bhl_keyboard_open(STDIN_FILENO, err, sizeof err);
+        if (!k) {
+            fprintf(stderr, "bhlsim joystick: no joystick found and stdin is not a terminal (%s)\n",
+                    err);
+            return APP_IO;
+        }
+        fprintf(stderr, "bhlsim joystick: keyboard on this terminal (q quits)\n");
+    } else {
+        fprintf(stderr, "bhlsim joystick: %s\n", bhl_joystick_name(j));
+    }
+    bhl_client *c = bhl_client_open(host, port, err, sizeof err);
+    if (!c) {
+        fprintf(stderr, "bhlsim joystick: %s\n", err);
+        bhl_joystick_close(j);
+        bhl_keyboard_close(k);
+        return APP_IO;
+    }
+    app_catch_signals();
+    int rc = bhl_bridge_run(c, j, k, rate, show, NULL, &app_stop);
+    bhl_keyboard_close(k);
+    fputc('\n', stderr);
+    bhl_joystick_close(j);
+    bhl_client_close(c);
+    return rc == BHL_OK || rc == BHL_EINTR ? APP_OK : APP_IO;
 }

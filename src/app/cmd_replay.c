@@ -1,12 +1,142 @@
-/* cmd_replay.c: bhlsim replay (placeholder until the verb lands) */
+/* cmd_replay.c: bhlsim replay FILE, a recorded session reproduced offline */
 #include "app/app.h"
 
+#include "bhl/sim.h"
+#include "net/recording.h"
+#include "sim/session.h"
+
 #include <stdio.h>
+#include <string.h>
+
+static void help(FILE *f)
+{
+    fputs("usage: bhlsim replay FILE [--machine M] [--out DIR] [--render] [--salvage] [--quiet]\n"
+          "\n"
+          "Reproduces a session recorded by `bhlsim serve --record FILE` offline: the machine\n"
+          "starts from the recorded initial condition and takes every recorded control at the\n"
+          "step it was applied.  The physics runs again (it is not a playback of positions), and\n"
+          "the state hashes in the recording prove it bit-exact; DIR/timeseries.csv is then\n"
+          "byte-identical to the one the live session wrote.\n"
+          "\n"
+          "  --machine M   the machine description the session ran (checked against the\n"
+          "                recording's SHA-256; default: the bundled HMK 102B)\n"
+          "  --out DIR     outputs (default out/replay): timeseries.csv, summary.json, plots\n"
+          "  --render      also render DIR/frames and DIR/video.mp4 (bhlsim render --from DIR)\n"
+          "  --salvage     replay the intact part of a recording that did not close cleanly\n"
+          "  --quiet       nothing on stderr but errors\n"
+          "\n"
+          "exit codes: 0 replayed (bit-exact), 2 bad input, 3 diverged or simulation failure,\n"
+          "            4 I/O error\n",
+          f);
+}
 
 int cmd_replay(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    fprintf(stderr, "bhlsim replay: not available in this build yet\n");
-    return APP_IO;
+    const char *file = NULL, *machine = NULL, *out_dir = "out/replay";
+    int render = 0, quiet = 0;
+    bhl_replay_opts ro = bhl_replay_default_opts();
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (app_is(a, "--help") || app_is(a, "-h")) {
+            help(stdout);
+            return APP_OK;
+        } else if (app_is(a, "--machine")) {
+            if (app_need_value("replay", argc, argv, &i)) return APP_USAGE;
+            machine = argv[i];
+        } else if (app_is(a, "--out")) {
+            if (app_need_value("replay", argc, argv, &i)) return APP_USAGE;
+            out_dir = argv[i];
+        } else if (app_is(a, "--render")) {
+            render = 1;
+        } else if (app_is(a, "--salvage")) {
+            ro.salvage = 1;
+        } else if (app_is(a, "--quiet")) {
+            quiet = 1;
+        } else if (a[0] == '-') {
+            fprintf(stderr, "bhlsim replay: unknown option \"%s\" (bhlsim replay --help)\n", a);
+            return APP_USAGE;
+        } else if (!file) {
+            file = a;
+        } else {
+            fprintf(stderr, "bhlsim replay: one recording at a time\n");
+            return APP_USAGE;
+        }
+    }
+    if (!file) {
+        help(stderr);
+        return APP_USAGE;
+    }
+    char err[1024];
+    bhl_replay *p = bhl_replay_open(file, &ro, err, sizeof err);
+    if (!p) {
+        fprintf(stderr, "%s\n", err);
+        return APP_USAGE;
+    }
+    if (!machine) machine = app_default_machine();
+    bhl_model *m = bhl_model_load(machine, err, sizeof err);
+    if (!m || bhl_replay_check_model(p, m, err, sizeof err) != 0) {
+        fprintf(stderr, "%s\n", err);
+        bhl_model_free(m);
+        bhl_replay_close(p);
+        return APP_USAGE;
+    }
+    if (!quiet && bhl_replay_salvage_note(p)) fprintf(stderr, "%s\n", bhl_replay_salvage_note(p));
+    const bhl_rec_header *hdr = bhl_replay_header(p);
+    bhl_session *ses = bhl_session_create(m, &hdr->init, "session", out_dir, 100.0, err,
+                                          sizeof err);
+    if (!ses) {
+        fprintf(stderr, "bhlsim replay: %s\n", err);
+        bhl_model_free(m);
+        bhl_replay_close(p);
+        return APP_IO;
+    }
+    bhl_sim *sim = bhl_session_sim(ses);
+    app_catch_signals();
+    bhl_replay_step st;
+    int rc, code = APP_OK;
+    unsigned long checks = 0;
+    while ((rc = bhl_replay_next(p, &st)) >= 0) {
+        if (app_stop) {
+            fprintf(stderr, "bhlsim replay: interrupted at step %llu; nothing written\n",
+                    (unsigned long long)st.step);
+            code = APP_INTR;
+            break;
+        }
+        if (st.check) {
+            checks++;
+            if (bhl_rec_state_hash(bhl_sim_out(sim), hdr->n_bodies, hdr->n_pins) != st.hash) {
+                fprintf(stderr, "bhlsim replay: %s: diverged from the recording at step %llu\n",
+                        file, (unsigned long long)st.step);
+                code = APP_SIM;
+                break;
+            }
+        }
+        if (rc == 0) break;
+        int e = st.reset ? bhl_session_reset(ses) : BHL_OK;
+        if (e == BHL_OK) e = bhl_session_step(ses, &st.u);
+        if (e != BHL_OK) {
+            fprintf(stderr, "bhlsim replay: %s\n", bhl_session_error(ses));
+            code = app_exit_code(e);
+            break;
+        }
+    }
+    if (code == APP_OK) {
+        bhl_run_result res;
+        int e = bhl_session_finish(ses, 1, &res, err, sizeof err);
+        if (e != BHL_OK) {
+            fprintf(stderr, "bhlsim replay: %s\n", err);
+            code = app_exit_code(e);
+        } else if (!quiet) {
+            fprintf(stderr, "bhlsim replay: %llu steps, %lu state hashes matched -> %s/\n",
+                    (unsigned long long)bhl_sim_out(sim)->step, checks, out_dir);
+        }
+    }
+    bhl_session_destroy(ses);
+    bhl_replay_close(p);
+    bhl_model_free(m);
+    if (code == APP_OK && render) {
+        char *rargv[] = {"render", "--from", (char *)out_dir, quiet ? "--quiet" : NULL, NULL};
+        code = cmd_render(quiet ? 4 : 3, rargv);
+    }
+    return code;
 }

@@ -1,12 +1,190 @@
-/* cmd_serve.c: bhlsim serve (placeholder until the verb lands) */
+/* cmd_serve.c: bhlsim serve, the real-time back end of a training simulator */
 #include "app/app.h"
 
+#include "bhl/sim.h"
+#include "net/server.h"
+#include "sim/session.h"
+
+#include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void help(FILE *f)
+{
+    fputs("usage: bhlsim serve [--machine M] [--bind ADDR] [--port P] [--state-hz HZ]\n"
+          "                    [--record FILE] [--out DIR] [--payload KG] [--step S]\n"
+          "                    [--rt-priority N] [--watchdog S] [--duration S] [--quiet]\n"
+          "\n"
+          "Runs the machine in real time (one step per --step of wall time, paced to the\n"
+          "monotonic clock) and serves one client over UDP: input datagrams (levers, throttle,\n"
+          "buttons) in, state datagrams out (docs/protocol.md).  SIGINT or SIGTERM stops it\n"
+          "cleanly: the recording is closed and --out DIR gets the session's timeseries.csv,\n"
+          "summary.json (operator metrics) and server.json (jitter, overruns, drop counters).\n"
+          "\n"
+          "  --machine M      machine description (default: the bundled HMK 102B)\n"
+          "  --bind ADDR      numeric address to listen on (default 127.0.0.1: loopback only;\n"
+          "                   the protocol is unauthenticated, keep it on a private network)\n"
+          "  --port P         UDP port (default 7770)\n"
+          "  --state-hz HZ    state datagrams per second to the session holder (default 60)\n"
+          "  --record FILE    record every applied input for `bhlsim replay`\n"
+          "  --out DIR        write the session's outputs there when it ends\n"
+          "  --payload KG     mass in the bucket (default 0)\n"
+          "  --step S         machine step, s (default 0.001)\n"
+          "  --rt-priority N  SCHED_FIFO priority 1..99 (needs root or CAP_SYS_NICE)\n"
+          "  --watchdog S     levers to neutral after this long without valid input (0.25)\n"
+          "  --duration S     stop after this much wall time (default: until SIGINT/SIGTERM)\n"
+          "  --quiet          no session log or statistics on stderr\n"
+          "\n"
+          "exit codes: 0 stopped cleanly, 2 bad input, 3 simulation failure, 4 I/O error\n",
+          f);
+}
+
+/* the session behind the server's machine interface */
+static int s_step(void *ctx, const bhl_controls *u)
+{
+    return bhl_session_step(ctx, u);
+}
+static int s_reset(void *ctx)
+{
+    return bhl_session_reset(ctx);
+}
+static const bhl_sim_output *s_out(void *ctx)
+{
+    return bhl_sim_out(bhl_session_sim(ctx));
+}
+static const char *s_error(void *ctx)
+{
+    return bhl_session_error(ctx);
+}
 
 int cmd_serve(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    fprintf(stderr, "bhlsim serve: not available in this build yet\n");
-    return APP_IO;
+    const char *machine = NULL, *out_dir = NULL;
+    bhl_server_opts o = bhl_server_default_opts();
+    double payload = 0, step = 1e-3, v;
+    int quiet = 0;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (app_is(a, "--help") || app_is(a, "-h")) {
+            help(stdout);
+            return APP_OK;
+        } else if (app_is(a, "--machine")) {
+            if (app_need_value("serve", argc, argv, &i)) return APP_USAGE;
+            machine = argv[i];
+        } else if (app_is(a, "--bind")) {
+            if (app_need_value("serve", argc, argv, &i)) return APP_USAGE;
+            o.bind_addr = argv[i];
+        } else if (app_is(a, "--port")) {
+            if (app_number("serve", a, i + 1 < argc ? argv[++i] : NULL, 0, 65535, &v))
+                return APP_USAGE;
+            o.port = (int)v;
+        } else if (app_is(a, "--state-hz")) {
+            if (app_number("serve", a, i + 1 < argc ? argv[++i] : NULL, 1, 1000, &o.state_rate_hz))
+                return APP_USAGE;
+        } else if (app_is(a, "--record")) {
+            if (app_need_value("serve", argc, argv, &i)) return APP_USAGE;
+            o.record_path = argv[i];
+        } else if (app_is(a, "--out")) {
+            if (app_need_value("serve", argc, argv, &i)) return APP_USAGE;
+            out_dir = argv[i];
+        } else if (app_is(a, "--payload")) {
+            if (app_number("serve", a, i + 1 < argc ? argv[++i] : NULL, 0, 20000, &payload))
+                return APP_USAGE;
+        } else if (app_is(a, "--step")) {
+            if (app_number("serve", a, i + 1 < argc ? argv[++i] : NULL, 1e-4, 0.01, &step))
+                return APP_USAGE;
+        } else if (app_is(a, "--rt-priority")) {
+            if (app_number("serve", a, i + 1 < argc ? argv[++i] : NULL, 0, 99, &v))
+                return APP_USAGE;
+            o.rt_priority = (int)v;
+        } else if (app_is(a, "--watchdog")) {
+            if (app_number("serve", a, i + 1 < argc ? argv[++i] : NULL, 0.01, 60, &o.watchdog_s))
+                return APP_USAGE;
+        } else if (app_is(a, "--duration")) {
+            if (app_number("serve", a, i + 1 < argc ? argv[++i] : NULL, 0, 1e7, &o.duration_s))
+                return APP_USAGE;
+        } else if (app_is(a, "--quiet")) {
+            quiet = 1;
+        } else {
+            fprintf(stderr, "bhlsim serve: unknown argument \"%s\" (bhlsim serve --help)\n", a);
+            return APP_USAGE;
+        }
+    }
+    o.log = !quiet;
+    char err[1024];
+    if (!machine) machine = app_default_machine();
+    bhl_model *m = bhl_model_load(machine, err, sizeof err);
+    if (!m) {
+        fprintf(stderr, "%s\n", err);
+        return APP_USAGE;
+    }
+    bhl_sim_init init = bhl_sim_default_init(m);
+    init.payload_kg = payload;
+    init.step = step;
+    bhl_session *ses = bhl_session_create(m, &init, "session", out_dir, 100.0, err, sizeof err);
+    if (!ses) {
+        fprintf(stderr, "bhlsim serve: %s\n", err);
+        bhl_model_free(m);
+        return APP_IO;
+    }
+    bhl_machine mc = {ses, s_step, s_reset, s_out, s_error, step, m->mech.n_bodies,
+                      m->mech.n_joints};
+    bhl_server *srv = bhl_server_create(m, &mc, &init, NULL, &o, err, sizeof err);
+    if (!srv) {
+        fprintf(stderr, "bhlsim serve: %s\n", err);
+        bhl_session_destroy(ses);
+        bhl_model_free(m);
+        return APP_IO;
+    }
+    app_catch_signals();
+    if (!quiet)
+        fprintf(stderr, "bhlsim serve: %s on udp %s:%d, %g ms steps, states at %g Hz%s%s\n",
+                m->name, o.bind_addr, bhl_server_port(srv), step * 1e3, o.state_rate_hz,
+                o.record_path ? ", recording to " : "", o.record_path ? o.record_path : "");
+    int rc = bhl_server_run(srv, &app_stop);
+    int exit_code = app_exit_code(rc);
+    if (rc != BHL_OK && rc != BHL_EINTR)
+        fprintf(stderr, "bhlsim serve: %s\n", bhl_server_error(srv));
+    if (rc == BHL_EINTR) exit_code = APP_OK; /* a requested stop is a clean end */
+    /* the recording first (its END record), then the statistics and the outputs */
+    if (bhl_server_close_recording(srv) != BHL_OK) {
+        fprintf(stderr, "bhlsim serve: %s\n", bhl_server_error(srv));
+        exit_code = APP_IO;
+    }
+    const bhl_server_stats *st = bhl_server_stats_get(srv);
+    unsigned long long dropped = 0;
+    for (int k = 1; k < BHL_DROP_COUNT; k++) dropped += st->input.drops[k];
+    if (!quiet) {
+        double n = st->ticks > 0 ? (double)st->ticks : 1;
+        fprintf(stderr,
+                "bhlsim serve: %llu steps, %llu overruns (%.3f %%), jitter p99 %.3f ms, state "
+                "latency median %.3f ms; %llu datagrams, %llu dropped\n",
+                (unsigned long long)st->ticks, (unsigned long long)st->overruns,
+                100.0 * (double)st->overruns / n, bhl_hist_quantile(&st->jitter, 0.99) * 1e3,
+                bhl_hist_quantile(&st->apply_latency, 0.5) * 1e3,
+                (unsigned long long)st->datagrams, dropped);
+    }
+    if (out_dir) {
+        char path[1200];
+        snprintf(path, sizeof path, "%s/server.json", bhl_session_dir(ses));
+        if (bhl_server_write_summary(srv, path, err, sizeof err) != BHL_OK) {
+            fprintf(stderr, "bhlsim serve: %s\n", err);
+            exit_code = APP_IO;
+        }
+    }
+    bhl_server_destroy(srv);
+    if (out_dir) {
+        bhl_run_result res;
+        int frc = bhl_session_finish(ses, 1, &res, err, sizeof err);
+        if (frc != BHL_OK) {
+            fprintf(stderr, "bhlsim serve: %s\n", err);
+            exit_code = app_exit_code(frc);
+        } else if (!quiet) {
+            fprintf(stderr, "bhlsim serve: session outputs in %s/\n", out_dir);
+        }
+    }
+    bhl_session_destroy(ses);
+    bhl_model_free(m);
+    return exit_code;
 }

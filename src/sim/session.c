@@ -93,6 +93,11 @@ int bhl_session_reset(bhl_session *s)
     return BHL_OK;
 }
 
+const char *bhl_session_dir(const bhl_session *s)
+{
+    return s->out ? s->tmp : "";
+}
+
 bhl_sim *bhl_session_sim(bhl_session *s)
 {
     return s->sim;

@@ -18,6 +18,8 @@ int bhl_session_step(bhl_session *s, const bhl_controls *u);
 int bhl_session_reset(bhl_session *s);
 bhl_sim *bhl_session_sim(bhl_session *s);
 const char *bhl_session_error(const bhl_session *s);
+/* the temporary directory the outputs are written to ("" without outputs) */
+const char *bhl_session_dir(const bhl_session *s);
 /* write the summary (and plots when asked) and move the directory into place */
 int bhl_session_finish(bhl_session *s, int plots, bhl_run_result *res, char *err, size_t errlen);
 /* frees everything; an unfinished session's temporary directory is removed */

@@ -2,3 +2,6 @@
 add_test(NAME test_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:bhlsim>
          ${PROJECT_SOURCE_DIR})
 set_tests_properties(test_cli PROPERTIES LABELS "app;bad-input" TIMEOUT 120)
+add_test(NAME test_session COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_session.sh
+         $<TARGET_FILE:bhlsim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_session PROPERTIES LABELS "app;net" TIMEOUT 120 RUN_SERIAL TRUE)

@@ -1,0 +1,24 @@
+/* common.c: pieces several verbs share */
+#include "app/app.h"
+
+#include <stdio.h>
+#include <string.h>
+#include <unistd.h>
+
+const char *app_default_machine(void)
+{
+    /* from the repository root (where the README's commands run), else the source tree */
+    static const char rel[] = "assets/machines/hmk102b.json";
+    if (access(rel, R_OK) == 0) return rel;
+    return BHL_SOURCE_DIR "/assets/machines/hmk102b.json";
+}
+
+int app_need_value(const char *verb, int argc, char **argv, int *i)
+{
+    if (*i + 1 >= argc) {
+        fprintf(stderr, "bhlsim %s: %s needs a value\n", verb, argv[*i]);
+        return -1;
+    }
+    (*i)++;
+    return 0;
+}
