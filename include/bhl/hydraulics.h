@@ -192,6 +192,10 @@ double bhl_circuit_node_volume(const bhl_circuit *c, int node);
 /* integrator statistics: internal steps, right-hand-side evaluations, Jacobians */
 void bhl_circuit_stats(const bhl_circuit *c, long *steps, long *rhs, long *jacs);
 
+/* testing aid (fault injection): while on, the right-hand side reports a fatal error, so the
+ * next advance fails in the solver */
+void bhl_circuit_inject_failure(bhl_circuit *c, int on);
+
 /* one line of solver diagnostics (step counts, failures, last step, worst component) */
 void bhl_circuit_diagnose(const bhl_circuit *c, char *buf, size_t n);
 

@@ -40,6 +40,8 @@ typedef struct bhl_run_opts {
     double checkpoint_at;       /* >= 0: save the state at the first restart-grid time >= it */
     const char *checkpoint_path;/* where (with checkpoint_at) */
     const char *resume_path;    /* start from this saved state instead of the initial one */
+    int fault_kind;             /* testing: a fault injected at fault_step (bhl_sim_inject_fault) */
+    unsigned long fault_step;
     const bhl_run_hooks *hooks;
 } bhl_run_opts;
 

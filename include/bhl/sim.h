@@ -101,6 +101,12 @@ int bhl_sim_restore(bhl_sim *s, const char *path, char *err, size_t errlen);
 double bhl_sim_restart_interval(const bhl_sim *s);
 double bhl_sim_payload(const bhl_sim *s);
 
+/* testing aid (fault injection): step `at_step` (1-based) feeds a NaN to the hydraulic solver
+ * (BHL_FAULT_SOLVER: the solver fails, BHL_ESOLVER) or to the mechanism's cylinder force
+ * (BHL_FAULT_NONFINITE: caught in the same step, BHL_ENONFINITE) */
+enum { BHL_FAULT_NONE = 0, BHL_FAULT_SOLVER = 1, BHL_FAULT_NONFINITE = 2 };
+void bhl_sim_inject_fault(bhl_sim *s, int kind, uint64_t at_step);
+
 /* initial chamber pressures from the static equilibrium of the initial position */
 typedef struct bhl_sim_static {
     double p_lift_head, p_lift_rod, p_bucket_head, p_bucket_rod; /* Pa */

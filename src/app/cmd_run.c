@@ -4,6 +4,7 @@
 #include "bhl/run.h"
 
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 static void help(FILE *f)
@@ -98,6 +99,14 @@ int cmd_run(int argc, char **argv)
     }
     app_catch_signals();
     opts.stop = &app_stop;
+    /* fault injection for the tests: BHL_FAULT=solver@STEP or nonfinite@STEP */
+    const char *fault = getenv("BHL_FAULT");
+    if (fault) {
+        unsigned long at = 0;
+        if (sscanf(fault, "solver@%lu", &at) == 1) opts.fault_kind = BHL_FAULT_SOLVER;
+        else if (sscanf(fault, "nonfinite@%lu", &at) == 1) opts.fault_kind = BHL_FAULT_NONFINITE;
+        opts.fault_step = at;
+    }
     opts.progress = !quiet && app_stderr_tty();
     bhl_run_result res;
     static char dump[4096];

@@ -63,6 +63,7 @@ struct bhl_circuit {
     double t0, h;
     bhl_circuit_input u0, u1;
     bhl_circuit_output out;
+    int fail_rhs;             /* testing: the right-hand side fails (fault injection) */
     char error[512];
 };
 
@@ -238,6 +239,7 @@ static const int chamber_node[4] = {BHL_N_LIFT_HEAD, BHL_N_LIFT_ROD, BHL_N_BUCKE
 static int rhs(double t, const double *y, double *ydot, void *user)
 {
     bhl_circuit *c = user;
+    if (c->fail_rhs) return -1;
     const bhl_hydraulics *h = &c->m->hyd;
     flows F;
     double in[BHL_N_COUNT];
@@ -440,6 +442,14 @@ int bhl_circuit_advance_to(bhl_circuit *c, const bhl_circuit_input *u0,
     c->t0 = c->t;
     c->h = t1 - c->t;
     char msg[256];
+    /* inputs must be finite: a NaN would otherwise hide behind the chamber volume floor */
+    const double *a = &u0->throttle, *b = &u1->throttle;
+    for (size_t i = 0; i < sizeof *u0 / sizeof(double); i++) {
+        if (!isfinite(a[i]) || !isfinite(b[i])) {
+            snprintf(c->error, sizeof c->error, "circuit: non-finite input at t = %.6f s", c->t);
+            return BHL_ENONFINITE;
+        }
+    }
     if (!(c->h > 0)) {
         snprintf(c->error, sizeof c->error, "circuit: step to %.9f s from %.9f s", t1, c->t);
         return BHL_EINVAL;
@@ -498,6 +508,11 @@ double bhl_circuit_node_volume(const bhl_circuit *c, int node)
 void bhl_circuit_stats(const bhl_circuit *c, long *steps, long *rhs_evals, long *jacs)
 {
     bhl_integrator_stats(c->it, steps, rhs_evals, jacs);
+}
+
+void bhl_circuit_inject_failure(bhl_circuit *c, int on)
+{
+    c->fail_rhs = on != 0;
 }
 
 void bhl_circuit_diagnose(const bhl_circuit *c, char *buf, size_t n)

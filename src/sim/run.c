@@ -119,6 +119,7 @@ int bhl_run(const bhl_scenario *sc, const bhl_model *m, const bhl_run_opts *opts
         }
     }
     res->start_time = k0 * h;
+    if (opts.fault_kind) bhl_sim_inject_fault(sim, opts.fault_kind, opts.fault_step);
     /* the checkpoint: on the integrator's restart grid, where a resumed run repeats this one */
     long k_ck = -1;
     if (opts.checkpoint_at >= 0 && opts.checkpoint_path) {

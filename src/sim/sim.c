@@ -21,6 +21,8 @@ struct bhl_sim {
     char error[1024];
     char dump[4096];
     double wall_circuit, wall_mech; /* accumulated wall time of each half, s */
+    int fault_kind;                 /* injected fault (testing) */
+    uint64_t fault_step;
 };
 
 bhl_sim_init bhl_sim_default_init(const bhl_model *m)
@@ -213,12 +215,15 @@ int bhl_sim_step(bhl_sim *s, const bhl_controls *u)
     u0.spool_bucket = s->u_prev.spool_bucket;
     oil_side(mo->x_lift, mo->v_lift, s->m->hyd.lift.stroke, h, &u0.x_lift, &u0.v_lift);
     oil_side(mo->x_bucket, mo->v_bucket, s->m->hyd.bucket.stroke, h, &u0.x_bucket, &u0.v_bucket);
+    int fault = s->fault_kind && s->out.step + 1 == s->fault_step ? s->fault_kind : 0;
+    bhl_circuit_inject_failure(s->c, fault == BHL_FAULT_SOLVER);
     u1 = u0;
     u1.throttle = u->throttle;
     u1.spool_lift = u->spool_lift;
     u1.spool_bucket = u->spool_bucket;
     double t0 = bhl_now();
     int rc = bhl_circuit_advance_to(s->c, &u0, &u1, (double)(s->out.step + 1) * h);
+    bhl_circuit_inject_failure(s->c, 0);
     double t1 = bhl_now();
     s->wall_circuit += t1 - t0;
     if (rc != BHL_OK) {
@@ -235,7 +240,10 @@ int bhl_sim_step(bhl_sim *s, const bhl_controls *u)
     mi.p_lift[1] = ho->p[BHL_N_LIFT_ROD];
     mi.p_bucket[0] = ho->p[BHL_N_BUCKET_HEAD];
     mi.p_bucket[1] = ho->p[BHL_N_BUCKET_ROD];
+    if (fault == BHL_FAULT_NONFINITE) mi.f_lift = NAN;
     rc = bhl_mech_step(s->mech, &mi);
+    /* whatever the mechanism refuses here came from the circuit: a simulation failure */
+    if (rc == BHL_EINVAL) rc = BHL_ENONFINITE;
     s->wall_mech += bhl_now() - t1;
     s->out.step++;
     s->out.t = (double)s->out.step * h;
@@ -276,6 +284,12 @@ void bhl_sim_wall_times(const bhl_sim *s, double *circuit, double *mech)
 {
     if (circuit) *circuit = s->wall_circuit;
     if (mech) *mech = s->wall_mech;
+}
+
+void bhl_sim_inject_fault(bhl_sim *s, int kind, uint64_t at_step)
+{
+    s->fault_kind = kind;
+    s->fault_step = at_step;
 }
 
 void bhl_sim_set_controls(bhl_sim *s, const bhl_controls *u)
