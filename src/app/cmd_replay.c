@@ -5,12 +5,14 @@
 #include "net/recording.h"
 #include "sim/session.h"
 
+#include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 
 static void help(FILE *f)
 {
-    fputs("usage: bhlsim replay FILE [--machine M] [--out DIR] [--render] [--salvage] [--quiet]\n"
+    fputs("usage: bhlsim replay FILE [--machine M] [--out DIR] [--checkpoint F] [--render]\n"
+          "                     [--salvage] [--quiet]\n"
           "\n"
           "Reproduces a session recorded by `bhlsim serve --record FILE` offline: the machine\n"
           "starts from the recorded initial condition and takes every recorded control at the\n"
@@ -21,6 +23,7 @@ static void help(FILE *f)
           "  --machine M   the machine description the session ran (checked against the\n"
           "                recording's SHA-256; default: the bundled HMK 102B)\n"
           "  --out DIR     outputs (default out/replay): timeseries.csv, summary.json, plots\n"
+          "  --checkpoint F  the state file the session's reset-to-checkpoint button used\n"
           "  --render      also render DIR/frames and DIR/video.mp4 (bhlsim render --from DIR)\n"
           "  --salvage     replay the intact part of a recording that did not close cleanly\n"
           "  --quiet       nothing on stderr but errors\n"
@@ -32,7 +35,7 @@ static void help(FILE *f)
 
 int cmd_replay(int argc, char **argv)
 {
-    const char *file = NULL, *machine = NULL, *out_dir = "out/replay";
+    const char *file = NULL, *machine = NULL, *out_dir = "out/replay", *checkpoint = NULL;
     int render = 0, quiet = 0;
     bhl_replay_opts ro = bhl_replay_default_opts();
     for (int i = 1; i < argc; i++) {
@@ -46,6 +49,9 @@ int cmd_replay(int argc, char **argv)
         } else if (app_is(a, "--out")) {
             if (app_need_value("replay", argc, argv, &i)) return APP_USAGE;
             out_dir = argv[i];
+        } else if (app_is(a, "--checkpoint")) {
+            if (app_need_value("replay", argc, argv, &i)) return APP_USAGE;
+            checkpoint = argv[i];
         } else if (app_is(a, "--render")) {
             render = 1;
         } else if (app_is(a, "--salvage")) {
@@ -91,6 +97,14 @@ int cmd_replay(int argc, char **argv)
         return APP_IO;
     }
     bhl_sim *sim = bhl_session_sim(ses);
+    uint32_t ck_crc = 0;
+    if (checkpoint && bhl_session_load_checkpoint(ses, checkpoint, &ck_crc, err, sizeof err) != 0) {
+        fprintf(stderr, "%s\n", err);
+        bhl_session_destroy(ses);
+        bhl_model_free(m);
+        bhl_replay_close(p);
+        return APP_USAGE;
+    }
     app_catch_signals();
     bhl_replay_step st;
     int rc, code = APP_OK;
@@ -113,6 +127,17 @@ int cmd_replay(int argc, char **argv)
         }
         if (rc == 0) break;
         int e = st.reset ? bhl_session_reset(ses) : BHL_OK;
+        if (e == BHL_OK && st.restore) {
+            if (!checkpoint || st.restore_crc != ck_crc) {
+                fprintf(stderr,
+                        "bhlsim replay: %s: the session restored a checkpoint at step %llu; give "
+                        "the same state file with --checkpoint FILE%s\n",
+                        file, (unsigned long long)st.step, checkpoint ? " (this one differs)" : "");
+                code = APP_USAGE;
+                break;
+            }
+            e = bhl_session_restore(ses);
+        }
         if (e == BHL_OK) e = bhl_session_step(ses, &st.u);
         if (e != BHL_OK) {
             fprintf(stderr, "bhlsim replay: %s\n", bhl_session_error(ses));

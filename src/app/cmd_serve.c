@@ -14,7 +14,8 @@ static void help(FILE *f)
 {
     fputs("usage: bhlsim serve [--machine M] [--bind ADDR] [--port P] [--state-hz HZ]\n"
           "                    [--record FILE] [--out DIR] [--payload KG] [--step S]\n"
-          "                    [--rt-priority N] [--watchdog S] [--duration S] [--quiet]\n"
+          "                    [--rt-priority N] [--watchdog S] [--duration S]\n"
+          "                    [--checkpoint FILE] [--quiet]\n"
           "\n"
           "Runs the machine in real time (one step per --step of wall time, paced to the\n"
           "monotonic clock) and serves one client over UDP: input datagrams (levers, throttle,\n"
@@ -34,6 +35,8 @@ static void help(FILE *f)
           "  --rt-priority N  SCHED_FIFO priority 1..99 (needs root or CAP_SYS_NICE)\n"
           "  --watchdog S     levers to neutral after this long without valid input (0.25)\n"
           "  --duration S     stop after this much wall time (default: until SIGINT/SIGTERM)\n"
+          "  --checkpoint F   a state saved by `bhlsim run --checkpoint-at T F` (same machine,\n"
+          "                   step and payload): the reset-to-checkpoint button restores it\n"
           "  --quiet          no session log or statistics on stderr\n"
           "\n"
           "exit codes: 0 stopped cleanly, 2 bad input, 3 simulation failure, 4 I/O error\n",
@@ -49,6 +52,10 @@ static int s_reset(void *ctx)
 {
     return bhl_session_reset(ctx);
 }
+static int s_restore(void *ctx)
+{
+    return bhl_session_restore(ctx);
+}
 static const bhl_sim_output *s_out(void *ctx)
 {
     return bhl_sim_out(bhl_session_sim(ctx));
@@ -60,7 +67,7 @@ static const char *s_error(void *ctx)
 
 int cmd_serve(int argc, char **argv)
 {
-    const char *machine = NULL, *out_dir = NULL;
+    const char *machine = NULL, *out_dir = NULL, *checkpoint = NULL;
     bhl_server_opts o = bhl_server_default_opts();
     double payload = 0, step = 1e-3, v;
     int quiet = 0;
@@ -88,6 +95,9 @@ int cmd_serve(int argc, char **argv)
         } else if (app_is(a, "--out")) {
             if (app_need_value("serve", argc, argv, &i)) return APP_USAGE;
             out_dir = argv[i];
+        } else if (app_is(a, "--checkpoint")) {
+            if (app_need_value("serve", argc, argv, &i)) return APP_USAGE;
+            checkpoint = argv[i];
         } else if (app_is(a, "--payload")) {
             if (app_number("serve", a, i + 1 < argc ? argv[++i] : NULL, 0, 20000, &payload))
                 return APP_USAGE;
@@ -128,8 +138,24 @@ int cmd_serve(int argc, char **argv)
         bhl_model_free(m);
         return APP_IO;
     }
-    bhl_machine mc = {ses, s_step, s_reset, s_out, s_error, step, m->mech.n_bodies,
-                      m->mech.n_joints};
+    bhl_machine mc = {0};
+    mc.ctx = ses;
+    mc.step = s_step;
+    mc.reset = s_reset;
+    mc.out = s_out;
+    mc.error = s_error;
+    mc.step_s = step;
+    mc.n_bodies = m->mech.n_bodies;
+    mc.n_pins = m->mech.n_joints;
+    if (checkpoint) {
+        if (bhl_session_load_checkpoint(ses, checkpoint, &mc.restore_crc, err, sizeof err) != 0) {
+            fprintf(stderr, "%s\n", err);
+            bhl_session_destroy(ses);
+            bhl_model_free(m);
+            return APP_USAGE;
+        }
+        mc.restore = s_restore;
+    }
     bhl_server *srv = bhl_server_create(m, &mc, &init, NULL, &o, err, sizeof err);
     if (!srv) {
         fprintf(stderr, "bhlsim serve: %s\n", err);

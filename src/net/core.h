@@ -45,7 +45,8 @@ typedef struct bhl_core_cmd {
     int64_t recv_ns;      /* when it arrived (caller's clock) */
     uint32_t buttons;     /* its buttons */
     int reset;            /* 1: reset the machine to its initial pose before stepping */
-    int reset_checkpoint; /* 1: reset to checkpoint requested (reserved, not acted on) */
+    int reset_checkpoint; /* 1: reset to the checkpoint requested (acted on when the machine
+                           * offers a restore: bhlsim serve --checkpoint FILE) */
     int paused;           /* 1: do not step */
     int watchdog;         /* 1: controls forced to neutral by the watchdog */
     int holder;           /* 1: a client holds the session */

@@ -220,6 +220,8 @@ void bhl_fake_machine(bhl_fake *f, bhl_machine *mc)
     mc->reset = fake_reset;
     mc->out = fake_out;
     mc->error = fake_error;
+    mc->restore = NULL;
+    mc->restore_crc = 0;
     mc->step_s = f->init.step;
     mc->n_bodies = f->n_bodies;
     mc->n_pins = f->n_pins;

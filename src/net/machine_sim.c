@@ -29,6 +29,8 @@ void bhl_machine_wrap_sim(bhl_machine *mc, bhl_sim *s, const bhl_model *m, doubl
     mc->reset = sim_reset;
     mc->out = sim_out;
     mc->error = sim_error;
+    mc->restore = NULL;
+    mc->restore_crc = 0;
     mc->step_s = step_s;
     mc->n_bodies = m->mech.n_bodies;
     mc->n_pins = m->mech.n_joints;

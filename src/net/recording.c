@@ -273,6 +273,11 @@ int bhl_recorder_hash(bhl_recorder *r, uint64_t step, uint32_t hash, int64_t wal
     return append(r, BHL_REC_HASH, 0, step, hash, 0, NULL, wall_ns, 0);
 }
 
+int bhl_recorder_restore(bhl_recorder *r, uint64_t step, uint32_t crc, int64_t wall_ns)
+{
+    return append(r, BHL_REC_RESTORE, 0, step, crc, 0, NULL, wall_ns, 0);
+}
+
 uint64_t bhl_recorder_count(const bhl_recorder *r)
 {
     return r->count;
@@ -514,7 +519,7 @@ static int decode_record(const uint8_t *b, size_t i, uint64_t prev_step, bhl_rec
     e->u.spool_bucket = bhl_get_f64(b + R_SPOOL_BUCKET);
     e->wall_ns = bhl_get_u64(b + R_WALL);
     uint32_t extra = bhl_get_u32(b + R_EXTRA);
-    if (e->type < BHL_REC_CONTROL || e->type > BHL_REC_END) {
+    if (e->type < BHL_REC_CONTROL || e->type > BHL_REC_LAST) {
         snprintf(why, n, "unknown record type %u", e->type);
         return -1;
     }
@@ -540,7 +545,7 @@ static int decode_record(const uint8_t *b, size_t i, uint64_t prev_step, bhl_rec
         }
     } else {
         /* other types carry no controls or buttons */
-        int hash = e->type == BHL_REC_HASH;
+        int hash = e->type == BHL_REC_HASH || e->type == BHL_REC_RESTORE;
         if (!all_zero(b + R_BUTTONS, R_WALL - R_BUTTONS) || e->flags || (!hash && e->seq != 0) ||
             (e->type == BHL_REC_END ? extra != (uint32_t)i : extra != 0)) {
             snprintf(why, n, "fields set that a record of type %u does not have", e->type);
@@ -748,6 +753,9 @@ int bhl_replay_next(bhl_replay *r, bhl_replay_step *st)
             st->hash = e->hash;
         } else if (e->type == BHL_REC_RESET) {
             st->reset = 1;
+        } else if (e->type == BHL_REC_RESTORE) {
+            st->restore = 1;
+            st->restore_crc = e->hash;
         } else if (e->type == BHL_REC_CONTROL) {
             r->u = e->u;
             r->seq = e->seq;

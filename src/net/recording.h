@@ -41,6 +41,8 @@ enum {
     BHL_REC_RESUME = 4, /* informational */
     BHL_REC_HASH = 5,
     BHL_REC_END = 6,
+    BHL_REC_RESTORE = 7, /* the machine was restored to a checkpoint (hash: CRC-32 of its state) */
+    BHL_REC_LAST = BHL_REC_RESTORE
 };
 
 /* record flags */
@@ -76,6 +78,8 @@ int bhl_recorder_control(bhl_recorder *r, uint64_t step, const bhl_controls *u, 
                          uint32_t buttons, unsigned flags, int64_t wall_ns);
 int bhl_recorder_event(bhl_recorder *r, int type, uint64_t step, int64_t wall_ns);
 int bhl_recorder_hash(bhl_recorder *r, uint64_t step, uint32_t hash, int64_t wall_ns);
+/* the machine was restored to a checkpoint whose state vector has this CRC-32 */
+int bhl_recorder_restore(bhl_recorder *r, uint64_t step, uint32_t crc, int64_t wall_ns);
 /* write buffered records to the file (not fsync): BHL_OK or BHL_EIO */
 int bhl_recorder_flush(bhl_recorder *r);
 /* records written or buffered so far */
@@ -134,6 +138,8 @@ typedef struct bhl_replay_step {
     int check;     /* 1: compare the state hash after n steps with hash */
     uint32_t hash;
     int reset;      /* 1: reset before the step */
+    int restore;    /* 1: restore the checkpoint before the step (after any reset) */
+    uint32_t restore_crc; /* CRC-32 of the checkpoint's state vector (bhl_sim_get_state) */
     bhl_controls u; /* controls of step n+1 */
     uint32_t seq;   /* input sequence number they came from (0: none) */
 } bhl_replay_step;

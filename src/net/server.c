@@ -484,6 +484,18 @@ static int tick(bhl_server *s, int64_t wake, int64_t ideal)
         bhl_metrics_note_reset(&s->metrics);
         log_line(s, "reset to the initial pose");
     }
+    /* reset to the checkpoint (the same state-restore mechanism as bhlsim run --resume) */
+    if (cmd.reset_checkpoint && s->mc.restore && rc == BHL_OK) {
+        if (s->rec) rc = bhl_recorder_restore(s->rec, s->run_step, s->mc.restore_crc, wall);
+        int mrc = s->mc.restore(s->mc.ctx);
+        if (mrc != BHL_OK) {
+            snprintf(s->error, sizeof s->error, "machine restore failed: %s",
+                     s->mc.error(s->mc.ctx));
+            return mrc;
+        }
+        bhl_metrics_note_reset(&s->metrics);
+        log_line(s, "reset to the checkpoint");
+    }
     if (cmd.paused != s->paused) {
         if (s->rec && rc == BHL_OK)
             rc = bhl_recorder_event(s->rec, cmd.paused ? BHL_REC_PAUSE : BHL_REC_RESUME,

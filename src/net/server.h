@@ -35,6 +35,9 @@ typedef struct bhl_machine {
     int (*reset)(void *ctx);
     const bhl_sim_output *(*out)(void *ctx);
     const char *(*error)(void *ctx);
+    /* to the checkpoint (the reset-to-checkpoint button); NULL: not offered */
+    int (*restore)(void *ctx);
+    uint32_t restore_crc; /* CRC-32 of that checkpoint's state (recorded with each restore) */
     double step_s; /* fixed step, s */
     int n_bodies;  /* bodies and pins reported (the mechanism's counts) */
     int n_pins;

@@ -19,6 +19,7 @@ struct bhl_session {
     char dir[1024], tmp[1100];
     char error[1024];
     int finished;
+    double *ckpt; /* a kept checkpoint state, NULL: none */
 };
 
 bhl_session *bhl_session_create(const bhl_model *m, const bhl_sim_init *init, const char *name,
@@ -98,6 +99,43 @@ const char *bhl_session_dir(const bhl_session *s)
     return s->out ? s->tmp : "";
 }
 
+int bhl_session_load_checkpoint(bhl_session *s, const char *path, uint32_t *crc, char *err,
+                                size_t errlen)
+{
+    /* restore it into the machine once to validate it and read it out, then reset */
+    int n = bhl_sim_state_size(s->sim);
+    free(s->ckpt);
+    s->ckpt = malloc(sizeof(double) * (size_t)n);
+    if (!s->ckpt) {
+        snprintf(err, errlen, "%s: out of memory", path);
+        return -1;
+    }
+    if (bhl_sim_restore(s->sim, path, err, errlen) != BHL_OK) {
+        free(s->ckpt);
+        s->ckpt = NULL;
+        bhl_sim_reset(s->sim);
+        return -1;
+    }
+    bhl_sim_get_state(s->sim, s->ckpt);
+    *crc = bhl_crc32(0, s->ckpt, sizeof(double) * (size_t)n);
+    return bhl_sim_reset(s->sim) == BHL_OK ? 0 : -1;
+}
+
+int bhl_session_restore(bhl_session *s)
+{
+    if (!s->ckpt) {
+        snprintf(s->error, sizeof s->error, "no checkpoint loaded");
+        return BHL_EINVAL;
+    }
+    int rc = bhl_sim_set_state(s->sim, s->ckpt);
+    if (rc != BHL_OK) {
+        snprintf(s->error, sizeof s->error, "restore: %s", bhl_sim_error(s->sim));
+        return rc;
+    }
+    if (s->out) bhl_outputs_rebase(s->out);
+    return BHL_OK;
+}
+
 bhl_sim *bhl_session_sim(bhl_session *s)
 {
     return s->sim;
@@ -142,5 +180,6 @@ void bhl_session_destroy(bhl_session *s)
     bhl_outputs_destroy(s->out);
     if (!s->finished && s->tmp[0]) bhl_rmtree(s->tmp);
     bhl_sim_destroy(s->sim);
+    free(s->ckpt);
     free(s);
 }

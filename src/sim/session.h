@@ -7,6 +7,8 @@
 
 #include "bhl/run.h"
 
+#include <stdint.h>
+
 typedef struct bhl_session bhl_session;
 
 /* out_dir NULL: no outputs (the machine alone) */
@@ -17,6 +19,12 @@ bhl_session *bhl_session_create(const bhl_model *m, const bhl_sim_init *init, co
 int bhl_session_step(bhl_session *s, const bhl_controls *u);
 int bhl_session_reset(bhl_session *s);
 bhl_sim *bhl_session_sim(bhl_session *s);
+/* read a checkpoint file once (checked against the machine, step and payload) and keep its
+ * state; *crc receives the CRC-32 of its state vector.  0 or -1 with the message */
+int bhl_session_load_checkpoint(bhl_session *s, const char *path, uint32_t *crc, char *err,
+                                size_t errlen);
+/* jump to the kept checkpoint state (allocates nothing); outputs continue on the session clock */
+int bhl_session_restore(bhl_session *s);
 const char *bhl_session_error(const bhl_session *s);
 /* the temporary directory the outputs are written to ("" without outputs) */
 const char *bhl_session_dir(const bhl_session *s);

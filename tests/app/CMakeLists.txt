@@ -5,3 +5,6 @@ set_tests_properties(test_cli PROPERTIES LABELS "app;bad-input" TIMEOUT 120)
 add_test(NAME test_session COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_session.sh
          $<TARGET_FILE:bhlsim> ${PROJECT_SOURCE_DIR})
 set_tests_properties(test_session PROPERTIES LABELS "app;net" TIMEOUT 120 RUN_SERIAL TRUE)
+bhl_test(test_checkpoint_button SOURCES test_checkpoint_button.c LABELS "app;net"
+         ARGS $<TARGET_FILE:bhlsim>)
+set_tests_properties(test_checkpoint_button PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
