@@ -3,19 +3,23 @@
  * the peak resident memory.
  *
  *   bench_render [--width W] [--height H] [--frames N] [--runs R] [--aa none|msaa|ssaa]
- *                [--samples K] [--no-hud] [--no-write] [--workers N] [--queue N]
+ *                [--samples K] [--tile T] [--no-hud] [--no-write] [--workers N] [--queue N]
  *                [--png-level L] [--png-filter none|sub|up|avg|paeth|all]
  *                [--png-strategy default|filtered|rle] [--no-malloc-tune] [--segments S]
  *                [--machine FILE] [--out DIR] [--keep]
+ *   bench_render --scenario FILE [--fps F] [options]  simulate and render, end to end
  *   bench_render --png-table [--width W] [--height H]     zlib level x filter x strategy
  *   bench_render --aa-table [--width W] [--height H]      AA methods: time and error
  *
- * The linkage moves through a lift cycle (synthetic machine, or --machine FILE with its
- * meshes: the initial pose perturbed per frame).  Frames go to a fresh directory under /tmp
- * (removed afterwards unless --keep).  Exit status 0, or 1 on an error.
+ * The linkage moves through a lift cycle: the synthetic machine (meshes built in memory), or
+ * --machine FILE with its STL meshes, its poses solved by bhl_kin_solve beforehand.  Frames go to a
+ * fresh directory under /tmp (removed afterwards unless --keep).  Exit status 0, or 1 on an error.
  */
 #include "bhl/bhl.h"
+#include "bhl/kin.h"
 #include "bhl/render.h"
+#include "bhl/scenario.h"
+#include "bhl/sim.h"
 #include "common/util.h"
 #include "render/image.h"
 #include "render_synth.h"
@@ -33,7 +37,8 @@
 typedef struct bench_cfg {
     bhl_render_opts ro;
     int frames, runs, write, segments, keep;
-    const char *machine, *out;
+    double fps; /* --scenario: frames per simulated second */
+    const char *machine, *out, *scenario;
 } bench_cfg;
 
 static int cmp_double(const void *a, const void *b)
@@ -72,13 +77,16 @@ static int parse_enum(const char *s, const char *const *names, int n)
 
 static const char *const AA_NAMES[] = {"none", "msaa", "ssaa"};
 static const char *const FILTER_NAMES[] = {"none", "sub", "up", "avg", "paeth", "all"};
-static const char *const STRATEGY_NAMES[] = {"default", "filtered", "rle"};
+static const char *const STRATEGY_NAMES[] = {"default", "filtered", "rle", "huffman"};
 
-/* the machine to draw: the synthetic one, or a machine description with its meshes */
+/* the machine to draw: the synthetic one, or a machine description with its meshes whose
+ * lift cycle is solved beforehand (bhl_kin_solve), outside the timing */
+#define CYCLE_POSES 240
 typedef struct bench_machine {
     synth_machine syn;
     bhl_model *model;
     int synthetic;
+    bhl_pose cycle[CYCLE_POSES][BHL_MAX_BODIES];
 } bench_machine;
 
 static int machine_open(bench_machine *bm, const bench_cfg *c, bhl_render_opts *ro)
@@ -96,6 +104,21 @@ static int machine_open(bench_machine *bm, const bench_cfg *c, bhl_render_opts *
     if (!bm->model) {
         fprintf(stderr, "bench_render: %s\n", err);
         return -1;
+    }
+    /* raise the arm over the full lift stroke and back, curling then dumping the bucket */
+    const bhl_mechanism *me = &bm->model->mech;
+    bhl_pose guess[BHL_MAX_BODIES];
+    bhl_kin_initial(bm->model, guess);
+    for (int i = 0; i < CYCLE_POSES; i++) {
+        double u = (double)i / (CYCLE_POSES - 1);
+        double lift = me->lift.stroke * (0.05 + 0.9 * pow(sin(M_PI * u), 2));
+        double bucket = me->bucket.stroke * (0.5 + 0.4 * sin(2 * M_PI * u));
+        if (bhl_kin_solve(bm->model, lift, bucket, guess, bm->cycle[i], err, sizeof err)) {
+            fprintf(stderr, "bench_render: lift cycle: %s\n", err);
+            bhl_model_free(bm->model);
+            return -1;
+        }
+        memcpy(guess, bm->cycle[i], sizeof guess);
     }
     return 0;
 }
@@ -116,15 +139,8 @@ static void machine_poses(const bench_machine *bm, int i, int n, bhl_pose *p)
         synth_poses(&bm->syn, u, p);
         return;
     }
-    /* the initial pose, every body swung about the arm pivot by up to 50 deg */
-    const bhl_mechanism *me = &bm->model->mech;
-    double a = 50.0 * M_PI / 180.0 * pow(sin(M_PI * u), 2);
-    for (int b = 0; b < me->n_bodies; b++) {
-        double x = me->bodies[b].cog[0], y = me->bodies[b].cog[1];
-        p[b].x = cos(a) * x - sin(a) * y;
-        p[b].y = sin(a) * x + cos(a) * y;
-        p[b].angle = me->bodies[b].angle + a;
-    }
+    int k = (int)lround(u * (CYCLE_POSES - 1));
+    memcpy(p, bm->cycle[k], sizeof bm->cycle[k]);
 }
 
 /* HUD values at frame i: everything moving */
@@ -274,9 +290,11 @@ static int bench_png_table(const bench_cfg *c)
     printf("\n");
     bhl_bytes b = {0};
     char err[BHL_ERRLEN];
-    for (int s = 0; s <= BHL_PNG_STRATEGY_RLE; s++)
+    for (int s = 0; s <= BHL_PNG_STRATEGY_HUFFMAN; s++)
         for (size_t li = 0; li < sizeof levels / sizeof levels[0]; li++) {
+            /* level 0 stores; RLE and Huffman-only do not depend on the level above 0 */
             if (levels[li] == 0 && s > 0) continue;
+            if (s >= BHL_PNG_STRATEGY_RLE && levels[li] != 1) continue;
             printf("%-9s %-6d", STRATEGY_NAMES[s], levels[li]);
             for (int fi = 0; fi <= BHL_PNG_FILTER_ALL; fi++) {
                 bhl_png_opts o = {levels[li], fi, s};
@@ -346,12 +364,12 @@ static int bench_aa_table(const bench_cfg *c)
     if (render_one(c, ro, &ref)) return 1;
     struct {
         int aa, k;
-    } cases[] = {
-        {BHL_AA_NONE, 1}, {BHL_AA_MSAA, 2}, {BHL_AA_MSAA, 4}, {BHL_AA_SSAA, 2}, {BHL_AA_SSAA, 3}};
+    } cases[] = {{BHL_AA_NONE, 1}, {BHL_AA_MSAA, 4}, {BHL_AA_SSAA, 2}, {BHL_AA_SSAA, 3}};
     printf("%d x %d, no HUD; error against 4x4 supersampling; draw time median of %d runs of "
            "%d frames\n",
            ro.width, ro.height, c->runs, c->frames);
-    printf("%-8s %7s %9s %12s %8s\n", "method", "draw ms", "mean err", "edge err", "PSNR dB");
+    printf("%-8s %7s %7s %9s %9s %8s\n", "method", "draw ms", "CPU ms", "mean err", "edge err",
+           "PSNR dB");
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         ro.aa = cases[i].aa;
         ro.aa_samples = cases[i].k;
@@ -373,16 +391,17 @@ static int bench_aa_table(const bench_cfg *c)
             return 1;
         }
         bhl_pose poses[BHL_MAX_BODIES];
-        double t[MAX_RUNS];
+        double t[MAX_RUNS], cpu[MAX_RUNS];
         machine_poses(&bm, 0, c->frames, poses);
         bhl_renderer_draw(r, poses, NULL);
         for (int run = 0; run < c->runs; run++) {
-            double t0 = bhl_now();
+            double t0 = bhl_now(), c0 = cpu_now();
             for (int f = 0; f < c->frames; f++) {
                 machine_poses(&bm, f, c->frames, poses);
                 bhl_renderer_draw(r, poses, NULL);
             }
             t[run] = (bhl_now() - t0) / c->frames;
+            cpu[run] = (cpu_now() - c0) / c->frames;
         }
         bhl_renderer_destroy(r);
         machine_close(&bm);
@@ -390,22 +409,145 @@ static int bench_aa_table(const bench_cfg *c)
         snprintf(name, sizeof name, "%s%s%d", AA_NAMES[cases[i].aa], cases[i].aa ? " x" : "",
                  cases[i].aa ? cases[i].k : 0);
         if (!cases[i].aa) snprintf(name, sizeof name, "none");
-        printf("%-8s %7.2f %9.3f %12.2f %8.2f\n", name, 1e3 * median(t, c->runs), all, edges, psnr);
+        printf("%-8s %7.2f %7.2f %9.3f %9.2f %8.2f\n", name, 1e3 * median(t, c->runs),
+               1e3 * median(cpu, c->runs), all, edges, psnr);
         fflush(stdout);
     }
     free(ref);
     return 0;
 }
 
+/* ---------------------------------------------------------------- a co-simulation */
+
+/* the scenario's controls at t (as bhl_run applies them) */
+static bhl_controls controls_at(const bhl_scenario *sc, double t)
+{
+    bhl_controls u;
+    u.throttle = bhl_series_eval(&sc->throttle, t);
+    u.spool_lift = bhl_series_eval(&sc->spool_lift, t);
+    u.spool_bucket = bhl_series_eval(&sc->spool_bucket, t);
+    return u;
+}
+
+/* simulate the scenario and render a frame every 1/fps of simulated time, end to end */
+static int bench_scenario(const bench_cfg *c)
+{
+    char err[BHL_ERRLEN];
+    bhl_scenario *sc = bhl_scenario_load(c->scenario, err, sizeof err);
+    if (!sc) {
+        fprintf(stderr, "bench_render: %s\n", err);
+        return 1;
+    }
+    bhl_model *m = bhl_model_load(sc->machine_path, err, sizeof err);
+    if (!m) {
+        fprintf(stderr, "bench_render: %s\n", err);
+        bhl_scenario_free(sc);
+        return 1;
+    }
+    bhl_sim_init init = bhl_sim_default_init(m);
+    init.lift_ext = sc->lift_ext;
+    init.bucket_ext = sc->bucket_ext;
+    init.payload_kg = sc->payload_kg;
+    init.step = sc->step;
+    init.engine_speed = sc->engine_speed;
+    if (sc->has_solver) init.solver = sc->solver;
+    bhl_sim *sim = bhl_sim_create(m, &init, err, sizeof err);
+    bhl_render_opts ro = c->ro;
+    bhl_renderer *r = NULL;
+    int status = 0;
+    if (!sim || bhl_renderer_create(m, &ro, &r, err, sizeof err) != BHL_OK) {
+        fprintf(stderr, "bench_render: %s\n", err);
+        status = 1;
+    }
+    char dir[512];
+    snprintf(dir, sizeof dir, "%s", c->out ? c->out : "/tmp/bench_render_sim");
+    if (!status && c->write && bhl_renderer_output(r, dir) != BHL_OK) {
+        fprintf(stderr, "bench_render: %s\n", bhl_renderer_error(r));
+        status = 1;
+    }
+    double fps = c->fps > 0 ? c->fps : sc->render.fps > 0 ? sc->render.fps : 30;
+    double h = sc->step;
+    long steps_per_frame = lround(1.0 / (fps * h));
+    if (steps_per_frame < 1) steps_per_frame = 1;
+    long n_frames = (long)floor(sc->duration * fps);
+    if (c->frames > 0 && c->frames < n_frames) n_frames = c->frames;
+    double fr[MAX_RUNS], cpu[MAX_RUNS], simt[MAX_RUNS], draw[MAX_RUNS], hud[MAX_RUNS],
+        enc[MAX_RUNS], wr[MAX_RUNS];
+    bhl_render_stats prev, st;
+    if (!status) bhl_renderer_stats(r, &prev);
+    for (int run = 0; run < c->runs && !status; run++) {
+        bhl_sim_reset(sim);
+        bhl_controls u0 = controls_at(sc, 0.0);
+        bhl_sim_set_controls(sim, &u0);
+        double t0 = bhl_now(), c0 = cpu_now(), ts = 0;
+        long k = 0;
+        for (long f = 0; f < n_frames && !status; f++) {
+            /* the simulation up to this frame's time (frame 0 at t = 0) */
+            double s0 = bhl_now();
+            for (long target = f * steps_per_frame; k < target; k++) {
+                bhl_controls u = controls_at(sc, (double)(k + 1) * h);
+                if (bhl_sim_step(sim, &u) != BHL_OK) {
+                    fprintf(stderr, "bench_render: %s\n", bhl_sim_error(sim));
+                    status = 1;
+                    break;
+                }
+            }
+            ts += bhl_now() - s0;
+            const bhl_sim_output *o = bhl_sim_out(sim);
+            bhl_hud_values hv;
+            bhl_hud_from_sim(o, &hv);
+            if (bhl_renderer_draw(r, o->mech->body, ro.hud ? &hv : NULL) != BHL_OK ||
+                (c->write && bhl_renderer_write(r, f) != BHL_OK)) {
+                fprintf(stderr, "bench_render: %s\n", bhl_renderer_error(r));
+                status = 1;
+            }
+        }
+        if (c->write && bhl_renderer_finish(r) != BHL_OK) status = 1;
+        double t = bhl_now() - t0, n = (double)n_frames;
+        bhl_renderer_stats(r, &st);
+        fr[run] = n / t;
+        cpu[run] = 1e3 * (cpu_now() - c0) / n;
+        simt[run] = 1e3 * ts / n;
+        draw[run] = 1e3 * (st.draw - prev.draw) / n;
+        hud[run] = 1e3 * (st.hud - prev.hud) / n;
+        enc[run] = 1e3 * (st.encode - prev.encode) / n;
+        wr[run] = 1e3 * (st.write - prev.write) / n;
+        prev = st;
+    }
+    if (!status) {
+        printf("%s: %ld frames at %g frames per simulated second (%ld steps of %g ms each), "
+               "%d x %d, aa %s, hud %s, %s\n",
+               sc->name, n_frames, fps, steps_per_frame, h * 1e3, ro.width, ro.height,
+               AA_NAMES[ro.aa], ro.hud ? "on" : "off", c->write ? "writing PNG" : "no PNG");
+        printf("fps by run:");
+        for (int i = 0; i < c->runs; i++) printf(" %.1f", fr[i]);
+        printf("\n%d runs: median %.1f frames/s end to end\n", c->runs, median(fr, c->runs));
+        printf("CPU time per frame, all threads (median): %.2f ms\n", median(cpu, c->runs));
+        printf("per frame (median ms): simulation %.2f  draw %.2f  hud %.2f  |  workers: encode "
+               "%.2f  write %.2f\n",
+               median(simt, c->runs), median(draw, c->runs), median(hud, c->runs),
+               median(enc, c->runs), median(wr, c->runs));
+        printf("peak RSS %.1f MB\n", peak_rss_kb() / 1024.0);
+    }
+    bhl_renderer_destroy(r);
+    if (c->write && !c->keep) bhl_rmtree(dir);
+    bhl_sim_destroy(sim);
+    bhl_model_free(m);
+    bhl_scenario_free(sc);
+    return status;
+}
+
 /* ---------------------------------------------------------------- main */
 
 static void usage(void)
 {
-    fprintf(stderr, "usage: bench_render [--width W] [--height H] [--frames N] [--runs R] "
-                    "[--aa none|msaa|ssaa] [--samples K] [--no-hud] [--no-write] [--workers N] "
-                    "[--queue N] [--png-level L] [--png-filter F] [--png-strategy S] "
-                    "[--no-malloc-tune] [--segments S] [--machine FILE] [--out DIR] [--keep] "
-                    "[--png-table | --aa-table]\n");
+    fprintf(stderr,
+            "usage: bench_render [--width W] [--height H] [--frames N] [--runs R] "
+            "[--aa none|msaa|ssaa] [--samples K] [--tile T] [--no-hud] [--no-write] [--workers N] "
+            "[--queue N] [--png-level L] [--png-filter F] [--png-strategy S] "
+            "[--no-malloc-tune] [--segments S] [--machine FILE | --scenario FILE [--fps F]] "
+            "[--out DIR] [--keep] "
+            "[--png-table | --aa-table]\n");
 }
 
 int main(int argc, char **argv)
@@ -460,10 +602,19 @@ int main(int argc, char **argv)
             c.ro.png.filter = parse_enum(v, FILTER_NAMES, 6);
         } else if (!strcmp(a, "--png-strategy")) {
             NEXT();
-            c.ro.png.strategy = parse_enum(v, STRATEGY_NAMES, 3);
+            c.ro.png.strategy = parse_enum(v, STRATEGY_NAMES, 4);
+        } else if (!strcmp(a, "--tile")) {
+            NEXT();
+            c.ro.tile = atoi(v);
         } else if (!strcmp(a, "--segments")) {
             NEXT();
             c.segments = atoi(v);
+        } else if (!strcmp(a, "--scenario")) {
+            NEXT();
+            c.scenario = v;
+        } else if (!strcmp(a, "--fps")) {
+            NEXT();
+            c.fps = atof(v);
         } else if (!strcmp(a, "--machine")) {
             NEXT();
             c.machine = v;
@@ -494,5 +645,6 @@ int main(int argc, char **argv)
     }
     if (mode == 1) return bench_png_table(&c);
     if (mode == 2) return bench_aa_table(&c);
+    if (c.scenario) return bench_scenario(&c);
     return bench_fps(&c);
 }

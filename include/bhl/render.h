@@ -21,6 +21,7 @@
 #include "bhl/kin.h"
 #include "bhl/mesh.h"
 #include "bhl/model.h"
+#include "bhl/sim.h"
 
 #include <stddef.h>
 #include <stdint.h>
@@ -47,6 +48,7 @@ typedef enum bhl_png_strategy {
     BHL_PNG_STRATEGY_DEFAULT = 0,
     BHL_PNG_STRATEGY_FILTERED = 1,
     BHL_PNG_STRATEGY_RLE = 2,
+    BHL_PNG_STRATEGY_HUFFMAN = 3, /* no string matching: fastest, largest */
 } bhl_png_strategy;
 
 typedef struct bhl_png_opts {
@@ -77,6 +79,10 @@ typedef struct bhl_hud_values {
     int relief_open;     /* 1: the main relief valve is open */
 } bhl_hud_values;
 
+/* the HUD values of a co-simulation's latest outputs: the controls it applied, engine speed,
+ * lift head pressure, the relief warning */
+void bhl_hud_from_sim(const bhl_sim_output *o, bhl_hud_values *v);
+
 typedef struct bhl_render_opts {
     int width, height; /* frame size, pixels (16..8192 each) */
     int aa;            /* bhl_aa */
@@ -84,6 +90,10 @@ typedef struct bhl_render_opts {
     int hud;           /* 1: draw the HUD when draw() is given values */
     int cull;          /* 1: skip back faces (meshes are closed and wound outward); 0: draw
                         * both sides, for open meshes */
+    /* edge of the square tiles the machine is drawn in, pixels (0: 512).  The tile target
+     * takes 32 bytes per pixel with MSAA (8 MiB at 512), 8 k^2 with SSAA k; larger tiles mean
+     * fewer passes over the meshes */
+    int tile;
     const char *font;  /* HUD font file; NULL: DejaVu Sans from fonts-dejavu-core */
     const char *title; /* HUD caption (machine, scenario); NULL: the model's name */
     bhl_view view;

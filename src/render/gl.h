@@ -16,7 +16,11 @@ typedef struct bhl_gl_opts {
     int aa;            /* bhl_aa */
     int samples;       /* MSAA samples, or SSAA factor per axis */
     int cull;          /* 1: skip back faces (closed meshes wound outward) */
+    int tile;          /* edge of the tiles the machine is drawn in, pixels; 0: the default */
 } bhl_gl_opts;
+
+/* the default tile edge, pixels (docs/rendering.md: memory against speed) */
+#define BHL_GL_DEFAULT_TILE 512
 
 /* make the OSMesa context and the shaders, framebuffers and ground geometry.  BHL_OK;
  * BHL_EUNAVAIL when the context cannot be made (the message says what to install or set);

@@ -2,22 +2,27 @@
  *
  * A core-profile 3.3 context; one vertex buffer per mesh uploaded once; per-instance model and
  * normal matrices and material uniforms; Blinn-Phong lighting with a key light, a fill light
- * and a sky/ground hemisphere ambient, toned and written out as sRGB; hard shadows of the
- * machine on the ground; a ground quad whose grid is drawn in its fragment shader
- * (anti-aliased lines from screen-space derivatives); a sky gradient.
+ * and a sky/ground hemisphere ambient, toned and written out as sRGB; the machine's shadow on
+ * the ground; a ground quad whose grid is drawn in its fragment shader (anti-aliased lines from
+ * screen-space derivatives); a sky gradient.
  *
- * What makes it fast on llvmpipe (every figure in docs/rendering.md):
+ * How a frame is made (the measurements behind each step are in docs/rendering.md):
  *  - the camera does not move during a render, so the background (sky, ground, grid) is drawn
- *    once into a cached framebuffer (colour, depth, stencil) and its resolved copy; a frame
- *    restores the background only inside the rectangle the machine and its shadow cover this
- *    frame (bhl_scene_screen_rect), draws the meshes and shadows there, and resolves or
- *    downsamples only that rectangle -- llvmpipe's full-frame 4x MSAA resolve alone costs more
- *    than the rest of the frame;
- *  - frames are read with glReadPixels from a single-sample framebuffer, top row first
- *    (GL_MESA_pack_invert), straight into the caller's buffer: OSMesa's own colour buffer
- *    (a 16 x 16 dummy) is never drawn, so glFinish never copies it;
+ *    once, anti-aliased, and kept in memory as a finished image;
+ *  - the machine is drawn over a transparent background, tile by tile on a fixed grid, only
+ *    in the tiles the machine's rectangle reaches (bhl_scene_screen_rect); each tile is
+ *    resolved (MSAA) or downsampled (SSAA) into premultiplied RGBA and composited over the
+ *    background on the CPU;
+ *  - the shadow is a mask of the shadowed ground at half the output's resolution (light-facing
+ *    triangles flattened onto the ground along the key light), sampled bilinearly (soft
+ *    edges) to darken the background before the machine goes over it:
+ *    out = machine + background * (1 - strength * mask) * (1 - alpha); so only the machine's
+ *    own rectangle (without its shadow) goes through the multisampled tiles;
+ *  - the pixels come back with glReadPixels, top row first (GL_MESA_pack_invert); OSMesa's own
+ *    colour buffer (a 16 x 16 dummy) is never drawn, so glFinish never copies it;
  *  - the mesh lighting runs per vertex (see MESH_VS).
- * The output is the same, bit for bit, as drawing and resolving the whole frame (tested).
+ * Tiles bound the memory (a 512 x 512 MSAA tile is 8 MiB whatever the frame size); the output
+ * does not depend on the rectangle or the tiles (tested against drawing every tile).
  */
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/osmesa.h>
@@ -38,6 +43,10 @@
 #define GL_MINOR 3
 /* OSMesa's own colour buffer: bound, never drawn */
 #define DUMMY_SIDE 16
+/* the shadow mask's resolution: 1/this of the output's per axis (sampled bilinearly) */
+#define SHADOW_MASK_DIVISOR 2
+/* a mesh counts as dipping below the ground this far under it, m */
+#define DIP_TOLERANCE 1e-3
 /* GL_MESA_pack_invert (not in every glext.h) */
 #ifndef GL_PACK_INVERT_MESA
 #define GL_PACK_INVERT_MESA 0x8758
@@ -56,21 +65,23 @@ struct bhl_gl {
     OSMesaContext ctx;
     int width, height; /* output, pixels */
     int aa, samples;
-    int rw, rh; /* render buffers (supersampled: samples x the output per axis) */
     int pack_invert;
-    int full_frame; /* 1: restore, draw and resolve the whole frame (tests) */
+    int full_frame; /* 1: draw every tile, not only the machine's rectangle (tests) */
     int cull;       /* 1: back faces are not drawn (closed, outward-wound meshes) */
     uint8_t dummy[DUMMY_SIDE * DUMMY_SIDE * 4];
     char name[128];
     /* programs and their uniforms */
-    GLuint prog_mesh, prog_shadow, prog_ground, prog_sky, prog_down;
+    GLuint prog_mesh, prog_shadow, prog_ground, prog_sky, prog_down, prog_depth;
     struct {
         GLint model, normal, viewproj, eye, key_dir, key_col, fill_dir, fill_col, amb_sky,
             amb_ground, diffuse, spec, shin;
     } um;
     struct {
-        GLint model, viewproj, light, ground, keep;
+        GLint model, viewproj, light, ground;
     } ush;
+    struct {
+        GLint viewproj;
+    } ugd;
     struct {
         GLint viewproj, eye, color, minor, major, spacing, major_every, line_px, center, fade, fog,
             horizon;
@@ -86,13 +97,24 @@ struct bhl_gl {
     GLuint vao_ground, vbo_ground;
     GLuint vao[BHL_SCENE_MESH_SLOTS], vbo[BHL_SCENE_MESH_SLOTS];
     GLsizei n_vertices[BHL_SCENE_MESH_SLOTS];
-    /* framebuffers: draw and background at the render size (multisampled for MSAA), out and
-     * background-out single-sample at the output size */
-    GLuint fb_draw, fb_bg, fb_out, fb_bg_out;
-    GLuint rb_draw_color, tex_draw_color, rb_draw_ds, rb_bg_color, rb_bg_ds, rb_out, rb_bg_out;
+    /* the tile render target (multisampled for MSAA, supersampled for SSAA) and its
+     * single-sample resolve target */
+    int tile;   /* tile edge, output pixels */
+    int tw, th; /* render target size (tile, times the SSAA factor) */
+    GLuint fb_tile, rb_tile_color, tex_tile_color, rb_tile_depth;
+    GLuint fb_tile_out, rb_tile_out;
+    /* the shadow mask */
+    int mw, mh;
+    GLuint fb_mask, rb_mask;
+    /* in memory: the finished background, one tile of read-back pixels, the shadow mask and
+     * its bilinear weights along x (index of the left texel, weight of the right one /256) */
+    uint8_t *bg;
+    uint8_t *tile_px;
+    uint8_t *mask;
+    int *mask_x0;
+    uint16_t *mask_wx;
     int bg_valid;
-    bg_key bg;
-    int prev_rect[4]; /* what the last frame changed in fb_out */
+    bg_key bg_for;
 };
 
 /* ---------------------------------------------------------------- shaders */
@@ -148,6 +170,7 @@ static const char *MESH_VS =
     "    gl_Position = u_viewproj * w;\n"
     "}\n";
 
+/* opaque: alpha 1 marks the machine for the compositing */
 static const char *MESH_FS = "#version 330 core\n"
                              "in vec3 v_color;\n"
                              "out vec4 o_color;\n"
@@ -219,8 +242,8 @@ static const char *SKY_FS = "#version 330 core\n"
                             "    o_color = vec4(mix(u_horizon, u_top, t), 1.0);\n"
                             "}\n";
 
-/* shadows: every vertex pushed along the key light onto the ground (vertices below the ground
- * straight down onto it); the fragment multiplies the colour under it */
+/* the shadow mask: every vertex pushed along the key light onto the ground (vertices below the
+ * ground straight down onto it) */
 static const char *SHADOW_VS =
     "#version 330 core\n"
     "layout(location = 0) in vec3 a_pos;\n"
@@ -236,12 +259,16 @@ static const char *SHADOW_VS =
     "    gl_Position = u_viewproj * vec4(p, 1.0);\n"
     "}\n";
 
-static const char *SHADOW_FS = "#version 330 core\n"
-                               "uniform float u_keep;\n"
-                               "out vec4 o_color;\n"
-                               "void main() {\n"
-                               "    o_color = vec4(u_keep, u_keep, u_keep, 1.0);\n"
-                               "}\n";
+static const char *MASK_FS = "#version 330 core\n"
+                             "out vec4 o_mask;\n"
+                             "void main() {\n"
+                             "    o_mask = vec4(1.0);\n"
+                             "}\n";
+
+/* the ground's depth only (meshes below the ground then stay hidden) */
+static const char *DEPTH_FS = "#version 330 core\n"
+                              "void main() {\n"
+                              "}\n";
 
 /* a plain full-screen triangle */
 static const char *PLAIN_VS = "#version 330 core\n"
@@ -251,7 +278,8 @@ static const char *PLAIN_VS = "#version 330 core\n"
                               "    gl_Position = vec4(p, 0.0, 1.0);\n"
                               "}\n";
 
-/* supersampling: the mean of factor x factor texels per output pixel */
+/* supersampling: the mean of factor x factor texels per output pixel (premultiplied RGBA, so
+ * the mean is the right coverage-weighted colour) */
 static const char *DOWN_FS = "#version 330 core\n"
                              "uniform sampler2D u_src;\n"
                              "uniform int u_factor;\n"
@@ -396,11 +424,13 @@ static int has_extension(const char *name)
 static int setup_programs(bhl_gl *g, char *err, size_t errlen)
 {
     g->prog_mesh = program(MESH_VS, MESH_FS, "mesh", err, errlen);
-    g->prog_shadow = program(SHADOW_VS, SHADOW_FS, "shadow", err, errlen);
+    g->prog_shadow = program(SHADOW_VS, MASK_FS, "shadow", err, errlen);
     g->prog_ground = program(GROUND_VS, GROUND_FS, "ground", err, errlen);
     g->prog_sky = program(FULLSCREEN_VS, SKY_FS, "sky", err, errlen);
     g->prog_down = program(PLAIN_VS, DOWN_FS, "downsample", err, errlen);
-    if (!g->prog_mesh || !g->prog_shadow || !g->prog_ground || !g->prog_sky || !g->prog_down)
+    g->prog_depth = program(GROUND_VS, DEPTH_FS, "ground depth", err, errlen);
+    if (!g->prog_mesh || !g->prog_shadow || !g->prog_ground || !g->prog_sky || !g->prog_down ||
+        !g->prog_depth)
         return -1;
     GLuint p = g->prog_mesh;
     g->um.model = glGetUniformLocation(p, "u_model");
@@ -421,7 +451,6 @@ static int setup_programs(bhl_gl *g, char *err, size_t errlen)
     g->ush.viewproj = glGetUniformLocation(p, "u_viewproj");
     g->ush.light = glGetUniformLocation(p, "u_light");
     g->ush.ground = glGetUniformLocation(p, "u_ground");
-    g->ush.keep = glGetUniformLocation(p, "u_keep");
     p = g->prog_ground;
     g->ug.viewproj = glGetUniformLocation(p, "u_viewproj");
     g->ug.eye = glGetUniformLocation(p, "u_eye");
@@ -443,6 +472,7 @@ static int setup_programs(bhl_gl *g, char *err, size_t errlen)
     p = g->prog_down;
     g->ud.src = glGetUniformLocation(p, "u_src");
     g->ud.factor = glGetUniformLocation(p, "u_factor");
+    g->ugd.viewproj = glGetUniformLocation(g->prog_depth, "u_viewproj");
     return 0;
 }
 
@@ -459,7 +489,7 @@ static GLuint renderbuffer(GLenum format, int samples, int w, int h)
     return rb;
 }
 
-/* a framebuffer of a colour renderbuffer or texture and an optional depth-stencil one */
+/* a framebuffer of a colour renderbuffer or texture and an optional depth one */
 static GLuint framebuffer(GLuint color_rb, GLuint color_tex, GLuint ds_rb)
 {
     GLuint fb;
@@ -470,9 +500,20 @@ static GLuint framebuffer(GLuint color_rb, GLuint color_tex, GLuint ds_rb)
     else
         glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_rb);
     if (ds_rb)
-        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER,
-                                  ds_rb);
+        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, ds_rb);
     return fb;
+}
+
+static GLuint texture(int w, int h)
+{
+    GLuint t;
+    glGenTextures(1, &t);
+    glBindTexture(GL_TEXTURE_2D, t);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, NULL);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
+    return t;
 }
 
 static int setup_framebuffers(bhl_gl *g, char *err, size_t errlen)
@@ -481,42 +522,36 @@ static int setup_framebuffers(bhl_gl *g, char *err, size_t errlen)
     glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
     glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
     int ms = g->aa == BHL_AA_MSAA ? g->samples : 1;
+    int k = g->aa == BHL_AA_SSAA ? g->samples : 1;
     if (ms > max_samples) {
         snprintf(err, errlen, "GL: %d MSAA samples asked, %s has at most %d", ms, g->name,
                  max_samples);
         return -1;
     }
-    g->rw = g->width * (g->aa == BHL_AA_SSAA ? g->samples : 1);
-    g->rh = g->height * (g->aa == BHL_AA_SSAA ? g->samples : 1);
-    if (g->rw > max_size || g->rh > max_size) {
-        snprintf(err, errlen, "GL: render buffers of %d x %d exceed %s's limit %d", g->rw, g->rh,
-                 g->name, max_size);
+    /* tiles no larger than the frame */
+    int side = g->width > g->height ? g->width : g->height;
+    if (g->tile > side) g->tile = side;
+    g->tw = g->th = g->tile * k;
+    if (g->tw > max_size) {
+        snprintf(err, errlen, "GL: tiles of %d x %d exceed %s's limit %d", g->tw, g->th, g->name,
+                 max_size);
         return -1;
     }
-    /* the draw target: supersampled colour is a texture for the downsampling pass */
-    if (g->aa == BHL_AA_SSAA) {
-        glGenTextures(1, &g->tex_draw_color);
-        glBindTexture(GL_TEXTURE_2D, g->tex_draw_color);
-        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, g->rw, g->rh, 0, GL_RGBA, GL_UNSIGNED_BYTE, NULL);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
-    } else {
-        g->rb_draw_color = renderbuffer(GL_RGBA8, ms, g->rw, g->rh);
-    }
-    g->rb_draw_ds = renderbuffer(GL_DEPTH24_STENCIL8, ms, g->rw, g->rh);
-    g->fb_draw = framebuffer(g->rb_draw_color, g->tex_draw_color, g->rb_draw_ds);
-    /* the background cache, same formats */
-    g->rb_bg_color = renderbuffer(GL_RGBA8, ms, g->rw, g->rh);
-    g->rb_bg_ds = renderbuffer(GL_DEPTH24_STENCIL8, ms, g->rw, g->rh);
-    g->fb_bg = framebuffer(g->rb_bg_color, 0, g->rb_bg_ds);
-    /* the output and the resolved background */
-    g->rb_out = renderbuffer(GL_RGBA8, 1, g->width, g->height);
-    g->fb_out = framebuffer(g->rb_out, 0, 0);
-    g->rb_bg_out = renderbuffer(GL_RGBA8, 1, g->width, g->height);
-    g->fb_bg_out = framebuffer(g->rb_bg_out, 0, 0);
-    GLuint fbs[4] = {g->fb_draw, g->fb_bg, g->fb_out, g->fb_bg_out};
-    for (int i = 0; i < 4; i++) {
+    /* the tile target: a supersampled tile's colour is a texture for the downsampling */
+    if (g->aa == BHL_AA_SSAA)
+        g->tex_tile_color = texture(g->tw, g->th);
+    else
+        g->rb_tile_color = renderbuffer(GL_RGBA8, ms, g->tw, g->th);
+    g->rb_tile_depth = renderbuffer(GL_DEPTH_COMPONENT24, ms, g->tw, g->th);
+    g->fb_tile = framebuffer(g->rb_tile_color, g->tex_tile_color, g->rb_tile_depth);
+    g->rb_tile_out = renderbuffer(GL_RGBA8, 1, g->tile, g->tile);
+    g->fb_tile_out = framebuffer(g->rb_tile_out, 0, 0);
+    g->mw = (g->width + SHADOW_MASK_DIVISOR - 1) / SHADOW_MASK_DIVISOR;
+    g->mh = (g->height + SHADOW_MASK_DIVISOR - 1) / SHADOW_MASK_DIVISOR;
+    g->rb_mask = renderbuffer(GL_R8, 1, g->mw, g->mh);
+    g->fb_mask = framebuffer(g->rb_mask, 0, 0);
+    GLuint fbs[3] = {g->fb_tile, g->fb_tile_out, g->fb_mask};
+    for (int i = 0; i < 3; i++) {
         glBindFramebuffer(GL_FRAMEBUFFER, fbs[i]);
         GLenum st = glCheckFramebufferStatus(GL_FRAMEBUFFER);
         if (st != GL_FRAMEBUFFER_COMPLETE) {
@@ -526,6 +561,25 @@ static int setup_framebuffers(bhl_gl *g, char *err, size_t errlen)
         }
     }
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    g->bg = malloc((size_t)g->width * g->height * 4);
+    g->tile_px = malloc((size_t)g->tile * g->tile * 4);
+    g->mask = malloc((size_t)g->mw * g->mh);
+    g->mask_x0 = malloc((size_t)g->width * sizeof *g->mask_x0);
+    g->mask_wx = malloc((size_t)g->width * sizeof *g->mask_wx);
+    if (!g->bg || !g->tile_px || !g->mask || !g->mask_x0 || !g->mask_wx) {
+        snprintf(err, errlen, "GL: out of memory for a %d x %d frame", g->width, g->height);
+        return -1;
+    }
+    /* bilinear weights from the mask's texel centres to the pixels' centres, along x */
+    for (int x = 0; x < g->width; x++) {
+        double u = (x + 0.5) / SHADOW_MASK_DIVISOR - 0.5;
+        int x0 = (int)floor(u);
+        double f = u - x0;
+        if (x0 < 0) x0 = 0, f = 0;
+        if (x0 >= g->mw - 1) x0 = g->mw - 1, f = 0;
+        g->mask_x0[x] = x0;
+        g->mask_wx[x] = (uint16_t)lround(f * 256);
+    }
     return 0;
 }
 
@@ -562,6 +616,8 @@ int bhl_gl_create(const bhl_gl_opts *o, bhl_gl **out, char *err, size_t errlen)
     g->aa = o->aa;
     g->samples = o->aa == BHL_AA_NONE ? 1 : o->samples;
     g->cull = o->cull;
+    g->tile = o->tile > 0 ? o->tile : BHL_GL_DEFAULT_TILE;
+    if (g->tile < 16) g->tile = 16;
 
     /* Mesa's OSMesa crashes inside OSMesaCreateContextAttribs when GALLIUM_DRIVER names a
      * driver it cannot load (measured: "bogus", "swrast", "zink"), so refuse those here */
@@ -640,25 +696,25 @@ void bhl_gl_destroy(bhl_gl *g)
         if (g->vbo_ground) glDeleteBuffers(1, &g->vbo_ground);
         if (g->vao_ground) glDeleteVertexArrays(1, &g->vao_ground);
         if (g->vao_empty) glDeleteVertexArrays(1, &g->vao_empty);
-        GLuint fbs[4] = {g->fb_draw, g->fb_bg, g->fb_out, g->fb_bg_out};
-        GLuint rbs[7] = {g->rb_draw_color,
-                         g->rb_draw_ds,
-                         g->rb_bg_color,
-                         g->rb_bg_ds,
-                         g->rb_out,
-                         g->rb_bg_out,
-                         0};
-        for (int i = 0; i < 4; i++)
+        GLuint fbs[3] = {g->fb_tile, g->fb_tile_out, g->fb_mask};
+        GLuint rbs[4] = {g->rb_tile_color, g->rb_tile_depth, g->rb_tile_out, g->rb_mask};
+        for (int i = 0; i < 3; i++)
             if (fbs[i]) glDeleteFramebuffers(1, &fbs[i]);
-        for (int i = 0; i < 6; i++)
+        for (int i = 0; i < 4; i++)
             if (rbs[i]) glDeleteRenderbuffers(1, &rbs[i]);
-        if (g->tex_draw_color) glDeleteTextures(1, &g->tex_draw_color);
-        GLuint progs[5] = {g->prog_mesh, g->prog_shadow, g->prog_ground, g->prog_sky, g->prog_down};
-        for (int i = 0; i < 5; i++)
+        if (g->tex_tile_color) glDeleteTextures(1, &g->tex_tile_color);
+        GLuint progs[6] = {g->prog_mesh, g->prog_shadow, g->prog_ground,
+                           g->prog_sky,  g->prog_down,   g->prog_depth};
+        for (int i = 0; i < 6; i++)
             if (progs[i]) glDeleteProgram(progs[i]);
         OSMesaMakeCurrent(NULL, NULL, 0, 0, 0);
     }
     if (g->ctx) OSMesaDestroyContext(g->ctx);
+    free(g->bg);
+    free(g->tile_px);
+    free(g->mask);
+    free(g->mask_x0);
+    free(g->mask_wx);
     free(g);
 }
 
@@ -722,7 +778,7 @@ int bhl_gl_upload(bhl_gl *g, int slot, const bhl_mesh *mesh, char *err, size_t e
 
 /* ---------------------------------------------------------------- drawing */
 
-static void draw_meshes(bhl_gl *g, const bhl_scene *s)
+static void draw_meshes(bhl_gl *g, const bhl_scene *s, const unsigned char *mask)
 {
     glUseProgram(g->prog_mesh);
     uniform_mat4(g->um.viewproj, s->viewproj);
@@ -735,7 +791,7 @@ static void draw_meshes(bhl_gl *g, const bhl_scene *s)
     glUniform3fv(g->um.amb_ground, 1, s->ambient_ground);
     for (int i = 0; i < s->n_inst; i++) {
         const bhl_instance *in = &s->inst[i];
-        if (!g->n_vertices[in->mesh]) continue;
+        if (!g->n_vertices[in->mesh] || !mask[i]) continue;
         const bhl_scene_material *mt = &s->materials[in->material];
         GLfloat nm[9];
         mat4f(in->normal, nm, 9);
@@ -751,26 +807,20 @@ static void draw_meshes(bhl_gl *g, const bhl_scene *s)
     }
 }
 
-static void draw_shadows(bhl_gl *g, const bhl_scene *s)
+/* the shadow mask of this frame, read back: 255 where the machine's shadow falls on the
+ * ground */
+static void draw_shadow_mask(bhl_gl *g, const bhl_scene *s)
 {
-    const bhl_shadow *sh = &s->shadow;
-    if (!sh->enabled) return;
+    glBindFramebuffer(GL_FRAMEBUFFER, g->fb_mask);
+    glViewport(0, 0, g->mw, g->mh);
+    glDisable(GL_SCISSOR_TEST);
+    glDisable(GL_DEPTH_TEST);
+    glClearColor(0, 0, 0, 0);
+    glClear(GL_COLOR_BUFFER_BIT);
     glUseProgram(g->prog_shadow);
     uniform_mat4(g->ush.viewproj, s->viewproj);
-    glUniform3fv(g->ush.light, 1, sh->dir);
+    glUniform3fv(g->ush.light, 1, s->shadow.dir);
     glUniform1f(g->ush.ground, (GLfloat)s->ground.y);
-    glUniform1f(g->ush.keep, sh->keep);
-    /* on the ground (pulled toward the camera so it wins against the plane's own depth), not
-     * through the machine; each pixel darkened once (stencil); colour multiplied */
-    glEnable(GL_POLYGON_OFFSET_FILL);
-    glPolygonOffset(-1.0f, -2.0f);
-    glDepthFunc(GL_LEQUAL);
-    glDepthMask(GL_FALSE);
-    glEnable(GL_STENCIL_TEST);
-    glStencilFunc(GL_EQUAL, 0, 0xff);
-    glStencilOp(GL_KEEP, GL_KEEP, GL_INCR);
-    glEnable(GL_BLEND);
-    glBlendFunc(GL_ZERO, GL_SRC_COLOR);
     /* a closed mesh's shadow is the shadow of its faces toward the light: those project onto
      * the ground with their winding kept, as the camera above the ground sees it */
     if (g->cull) glEnable(GL_CULL_FACE);
@@ -784,11 +834,24 @@ static void draw_shadows(bhl_gl *g, const bhl_scene *s)
     }
     glDisable(GL_CULL_FACE);
     glFrontFace(GL_CCW);
-    glDisable(GL_BLEND);
-    glDisable(GL_STENCIL_TEST);
-    glDepthMask(GL_TRUE);
-    glDepthFunc(GL_LESS);
-    glDisable(GL_POLYGON_OFFSET_FILL);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, g->fb_mask);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glPixelStorei(GL_PACK_ROW_LENGTH, 0);
+    if (g->pack_invert) glPixelStorei(GL_PACK_INVERT_MESA, 1);
+    glReadPixels(0, 0, g->mw, g->mh, GL_RED, GL_UNSIGNED_BYTE, g->mask);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    if (!g->pack_invert) {
+        /* rows came bottom first */
+        for (int y = 0; y < g->mh / 2; y++) {
+            uint8_t *a = g->mask + (size_t)y * g->mw,
+                    *b = g->mask + (size_t)(g->mh - 1 - y) * g->mw;
+            for (int x = 0; x < g->mw; x++) {
+                uint8_t t = a[x];
+                a[x] = b[x];
+                b[x] = t;
+            }
+        }
+    }
 }
 
 /* the shaders' tone curve and exact sRGB encoding, for colours shaded once per frame */
@@ -886,86 +949,217 @@ static void background_key(const bhl_scene *s, bg_key *k)
     memcpy(k->sky_horizon, s->sky_horizon, sizeof k->sky_horizon);
 }
 
-/* copy a rectangle between framebuffers (scale: the source's pixels per destination pixel) */
-static void blit(GLuint src, GLuint dst, const int r[4], int scale_src, int scale_dst,
-                 GLbitfield what)
+static int rect_empty(const int r[4])
 {
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, src);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, dst);
-    glBlitFramebuffer(r[0] * scale_src, r[1] * scale_src, r[2] * scale_src, r[3] * scale_src,
-                      r[0] * scale_dst, r[1] * scale_dst, r[2] * scale_dst, r[3] * scale_dst, what,
-                      GL_NEAREST);
+    return r[2] <= r[0] || r[3] <= r[1];
 }
 
-/* supersampled draw buffer (or the background's, via the draw texture) -> output, in r */
-static void downsample(bhl_gl *g, GLuint dst, const int r[4])
+static void rect_and(const int a[4], const int b[4], int out[4])
 {
-    glBindFramebuffer(GL_FRAMEBUFFER, dst);
-    glViewport(0, 0, g->width, g->height);
+    out[0] = a[0] > b[0] ? a[0] : b[0];
+    out[1] = a[1] > b[1] ? a[1] : b[1];
+    out[2] = a[2] < b[2] ? a[2] : b[2];
+    out[3] = a[3] < b[3] ? a[3] : b[3];
+}
+
+/* bind the tile target cleared (transparent, far), the whole frame's viewport shifted so that
+ * tile t's output pixels land on it, scissored to r (output pixels) */
+static void bind_tile(bhl_gl *g, const int t[4], const int r[4])
+{
+    int k = g->aa == BHL_AA_SSAA ? g->samples : 1;
+    glBindFramebuffer(GL_FRAMEBUFFER, g->fb_tile);
+    /* the whole target: llvmpipe clears it at memset speed, a scissored part it draws */
+    glDisable(GL_SCISSOR_TEST);
+    glClearColor(0, 0, 0, 0);
+    glClearDepth(1.0);
+    glDepthMask(GL_TRUE);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glViewport(-t[0] * k, -t[1] * k, g->width * k, g->height * k);
     glEnable(GL_SCISSOR_TEST);
-    glScissor(r[0], r[1], r[2] - r[0], r[3] - r[1]);
-    glDisable(GL_DEPTH_TEST);
-    glUseProgram(g->prog_down);
-    glActiveTexture(GL_TEXTURE0);
-    glBindTexture(GL_TEXTURE_2D, g->tex_draw_color);
-    glUniform1i(g->ud.src, 0);
-    glUniform1i(g->ud.factor, g->samples);
-    glBindVertexArray(g->vao_empty);
-    glDrawArrays(GL_TRIANGLES, 0, 3);
-    glDisable(GL_SCISSOR_TEST);
-}
-
-/* the draw buffer's rectangle r (output pixels) resolved into the output */
-static void resolve(bhl_gl *g, const int r[4])
-{
-    if (r[2] <= r[0] || r[3] <= r[1]) return;
-    if (g->aa == BHL_AA_SSAA)
-        downsample(g, g->fb_out, r);
-    else
-        blit(g->fb_draw, g->fb_out, r, 1, 1, GL_COLOR_BUFFER_BIT);
-}
-
-/* sky, ground and grid into the background cache, and its resolved copy */
-static void draw_background(bhl_gl *g, const bhl_scene *s)
-{
-    glBindFramebuffer(GL_FRAMEBUFFER, g->fb_bg);
-    glViewport(0, 0, g->rw, g->rh);
-    glDisable(GL_SCISSOR_TEST);
+    glScissor((r[0] - t[0]) * k, (r[1] - t[1]) * k, (r[2] - r[0]) * k, (r[3] - r[1]) * k);
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
-    glDepthMask(GL_TRUE);
-    glClearDepth(1.0);
-    glClearStencil(0);
-    glClear(GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
-    draw_ground(g, s);
-    draw_sky(g, s);
-    /* resolved: through the draw buffer, which the frames overwrite anyway */
-    const int full[4] = {0, 0, g->width, g->height};
-    const int full_r[4] = {0, 0, g->rw, g->rh};
-    blit(g->fb_bg, g->fb_draw, full_r, 1, 1,
-         GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
-    if (g->aa == BHL_AA_SSAA)
-        downsample(g, g->fb_bg_out, full);
-    else
-        blit(g->fb_draw, g->fb_bg_out, full, 1, 1, GL_COLOR_BUFFER_BIT);
-    blit(g->fb_bg_out, g->fb_out, full, 1, 1, GL_COLOR_BUFFER_BIT);
-    g->prev_rect[0] = g->prev_rect[1] = g->prev_rect[2] = g->prev_rect[3] = 0;
 }
 
-static void rect_union(const int a[4], const int b[4], int out[4])
+/* the tile target's r (output pixels) resolved; the framebuffer to read it from */
+static GLuint resolve_tile(bhl_gl *g, const int t[4], const int r[4])
 {
-    if (a[2] <= a[0] || a[3] <= a[1]) {
-        memcpy(out, b, 4 * sizeof *out);
-        return;
+    int x0 = r[0] - t[0], y0 = r[1] - t[1], x1 = r[2] - t[0], y1 = r[3] - t[1];
+    if (g->aa == BHL_AA_NONE) return g->fb_tile;
+    if (g->aa == BHL_AA_SSAA) {
+        glBindFramebuffer(GL_FRAMEBUFFER, g->fb_tile_out);
+        glViewport(0, 0, g->tile, g->tile);
+        glEnable(GL_SCISSOR_TEST);
+        glScissor(x0, y0, x1 - x0, y1 - y0);
+        glDisable(GL_DEPTH_TEST);
+        glUseProgram(g->prog_down);
+        glActiveTexture(GL_TEXTURE0);
+        glBindTexture(GL_TEXTURE_2D, g->tex_tile_color);
+        glUniform1i(g->ud.src, 0);
+        glUniform1i(g->ud.factor, g->samples);
+        glBindVertexArray(g->vao_empty);
+        glDrawArrays(GL_TRIANGLES, 0, 3);
+        glDisable(GL_SCISSOR_TEST);
+    } else {
+        glDisable(GL_SCISSOR_TEST);
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, g->fb_tile);
+        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, g->fb_tile_out);
+        glBlitFramebuffer(x0, y0, x1, y1, x0, y0, x1, y1, GL_COLOR_BUFFER_BIT, GL_NEAREST);
     }
-    if (b[2] <= b[0] || b[3] <= b[1]) {
-        memcpy(out, a, 4 * sizeof *out);
-        return;
+    return g->fb_tile_out;
+}
+
+/* r (output pixels) of a resolved tile into tile_px, top row first, tightly packed */
+static void read_tile(bhl_gl *g, GLuint fb, const int t[4], const int r[4])
+{
+    int w = r[2] - r[0], h = r[3] - r[1];
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, fb);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    glPixelStorei(GL_PACK_ROW_LENGTH, 0);
+    if (g->pack_invert) glPixelStorei(GL_PACK_INVERT_MESA, 1);
+    glReadPixels(r[0] - t[0], r[1] - t[1], w, h, GL_RGBA, GL_UNSIGNED_BYTE, g->tile_px);
+    if (g->pack_invert) return;
+    /* without the extension the rows came bottom first */
+    uint8_t tmp[4096];
+    size_t row = (size_t)w * 4;
+    for (int y = 0; y < h / 2; y++) {
+        uint8_t *a = g->tile_px + (size_t)y * row, *b = g->tile_px + (size_t)(h - 1 - y) * row;
+        for (size_t off = 0; off < row; off += sizeof tmp) {
+            size_t n = row - off < sizeof tmp ? row - off : sizeof tmp;
+            memcpy(tmp, a + off, n);
+            memcpy(a + off, b + off, n);
+            memcpy(b + off, tmp, n);
+        }
     }
-    out[0] = a[0] < b[0] ? a[0] : b[0];
-    out[1] = a[1] < b[1] ? a[1] : b[1];
-    out[2] = a[2] > b[2] ? a[2] : b[2];
-    out[3] = a[3] > b[3] ? a[3] : b[3];
+}
+
+/* x / 255 rounded, exact for 0 <= x <= 255 * 255 */
+static inline unsigned div255(unsigned x)
+{
+    x += 128u;
+    return (x + (x >> 8)) >> 8;
+}
+
+/* the shadow mask, bilinearly, at frame pixel (x, row y top first): 0..255 */
+static inline unsigned mask_at(const bhl_gl *g, const uint8_t *m0, const uint8_t *m1, unsigned wy,
+                               int x)
+{
+    int x0 = g->mask_x0[x];
+    unsigned wx = g->mask_wx[x], x1 = x0 + (wx ? 1 : 0);
+    if (!(m0[x0] | m0[x1] | m1[x0] | m1[x1])) return 0;
+    unsigned top = m0[x0] * (256 - wx) + m0[x1] * wx;
+    unsigned bot = m1[x0] * (256 - wx) + m1[x1] * wx;
+    return (top * (256 - wy) + bot * wy + 32768u) >> 16;
+}
+
+/* the mask rows around frame row fy (top first) and the weight of the lower one (/256) */
+static void mask_rows(const bhl_gl *g, int fy, const uint8_t **m0, const uint8_t **m1, unsigned *wy)
+{
+    double v = (fy + 0.5) / SHADOW_MASK_DIVISOR - 0.5;
+    int y0 = (int)floor(v);
+    *wy = (unsigned)lround((v - y0) * 256);
+    if (y0 < 0) y0 = 0, *wy = 0;
+    if (y0 >= g->mh - 1) y0 = g->mh - 1, *wy = 0;
+    *m0 = g->mask + (size_t)y0 * g->mw;
+    *m1 = g->mask + (size_t)(y0 + (*wy ? 1 : 0)) * g->mw;
+}
+
+/* the shadow on the background in r (OpenGL's rectangle): dst (1 - strength mask) */
+static void shade_background(bhl_gl *g, const int r[4], unsigned strength, uint8_t *rgba)
+{
+    for (int fy = g->height - r[3]; fy < g->height - r[1]; fy++) {
+        const uint8_t *m0, *m1;
+        unsigned wy;
+        mask_rows(g, fy, &m0, &m1, &wy);
+        uint8_t *d = rgba + ((size_t)fy * g->width + r[0]) * 4;
+        for (int x = r[0]; x < r[2]; x++, d += 4) {
+            unsigned m = mask_at(g, m0, m1, wy, x);
+            if (!m) continue;
+            unsigned keep = 255u - div255(strength * m);
+            for (int c = 0; c < 3; c++) d[c] = (uint8_t)div255(d[c] * keep);
+        }
+    }
+}
+
+/* tile_px (premultiplied RGBA of r) over the frame: out = src + dst (1 - alpha), 8-bit fixed
+ * point; the machine's opaque pixels and the empty ones take the short ways */
+static void composite(bhl_gl *g, const int r[4], uint8_t *rgba)
+{
+    int w = r[2] - r[0], h = r[3] - r[1];
+    for (int y = 0; y < h; y++) {
+        const uint8_t *s = g->tile_px + (size_t)y * w * 4;
+        uint8_t *d = rgba + ((size_t)(g->height - r[3] + y) * g->width + r[0]) * 4;
+        for (int x = 0; x < w; x++, s += 4, d += 4) {
+            unsigned a = s[3];
+            if (a == 255u) {
+                d[0] = s[0], d[1] = s[1], d[2] = s[2];
+            } else if (a) {
+                unsigned keep = 255u - a;
+                for (int c = 0; c < 3; c++) {
+                    unsigned val = s[c] + div255(d[c] * keep);
+                    d[c] = (uint8_t)(val > 255u ? 255u : val);
+                }
+            }
+        }
+    }
+}
+
+/* sky, ground and grid, tile by tile, into the background image */
+static void draw_background(bhl_gl *g, const bhl_scene *s)
+{
+    const int full[4] = {0, 0, g->width, g->height};
+    for (int ty = 0; ty < g->height; ty += g->tile)
+        for (int tx = 0; tx < g->width; tx += g->tile) {
+            int t[4] = {tx, ty, tx + g->tile, ty + g->tile}, r[4];
+            rect_and(t, full, r);
+            bind_tile(g, t, r);
+            draw_ground(g, s);
+            draw_sky(g, s);
+            GLuint fb = resolve_tile(g, t, r);
+            read_tile(g, fb, t, r);
+            int w = r[2] - r[0], h = r[3] - r[1];
+            for (int y = 0; y < h; y++)
+                memcpy(g->bg + ((size_t)(g->height - r[3] + y) * g->width + r[0]) * 4,
+                       g->tile_px + (size_t)y * w * 4, (size_t)w * 4);
+        }
+}
+
+/* the ground's depth in the bound tile (colour untouched) */
+static void draw_ground_depth(bhl_gl *g, const bhl_scene *s)
+{
+    const bhl_ground *gr = &s->ground;
+    double x0 = gr->center[0] - gr->half_extent, x1 = gr->center[0] + gr->half_extent;
+    double z0 = gr->center[1] - gr->half_extent, z1 = gr->center[1] + gr->half_extent;
+    GLfloat y = (GLfloat)gr->y;
+    GLfloat quad[18] = {(GLfloat)x0, y, (GLfloat)z0, (GLfloat)x1, y, (GLfloat)z1,
+                        (GLfloat)x1, y, (GLfloat)z0, (GLfloat)x0, y, (GLfloat)z0,
+                        (GLfloat)x0, y, (GLfloat)z1, (GLfloat)x1, y, (GLfloat)z1};
+    glUseProgram(g->prog_depth);
+    uniform_mat4(g->ugd.viewproj, s->viewproj);
+    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+    glBindVertexArray(g->vao_ground);
+    glBindBuffer(GL_ARRAY_BUFFER, g->vbo_ground);
+    glBufferSubData(GL_ARRAY_BUFFER, 0, sizeof quad, quad);
+    glDrawArrays(GL_TRIANGLES, 0, 6);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+}
+
+/* does any instance reach below the ground (world bounds) */
+static int below_ground(const bhl_scene *s)
+{
+    for (int i = 0; i < s->n_inst; i++) {
+        const bhl_instance *in = &s->inst[i];
+        if (!s->has_bounds[in->mesh]) return 1;
+        for (int k = 0; k < 8; k++) {
+            double c[4] = {k & 1 ? s->bounds_max[in->mesh][0] : s->bounds_min[in->mesh][0],
+                           k & 2 ? s->bounds_max[in->mesh][1] : s->bounds_min[in->mesh][1],
+                           k & 4 ? s->bounds_max[in->mesh][2] : s->bounds_min[in->mesh][2], 1.0};
+            double w[4];
+            bhl_mat4_apply(in->model, c, w);
+            if (w[1] < s->ground.y - DIP_TOLERANCE) return 1;
+        }
+    }
+    return 0;
 }
 
 int bhl_gl_draw(bhl_gl *g, const bhl_scene *s, uint8_t *rgba, char *err, size_t errlen)
@@ -979,82 +1173,68 @@ int bhl_gl_draw(bhl_gl *g, const bhl_scene *s, uint8_t *rgba, char *err, size_t 
         snprintf(err, errlen, "OSMesa: cannot make the context current");
         return BHL_EUNAVAIL;
     }
-    /* the background, when the camera, ground or sky changed */
+    /* the background, when the camera, ground or sky changed; the frame starts as it */
     bg_key key;
     background_key(s, &key);
-    if (!g->bg_valid || memcmp(&key, &g->bg, sizeof key) != 0) {
+    if (!g->bg_valid || memcmp(&key, &g->bg_for, sizeof key) != 0) {
         draw_background(g, s);
-        g->bg = key;
+        g->bg_for = key;
         g->bg_valid = 1;
     }
-    /* this frame's rectangle (output pixels) and in the render buffers */
-    int r[4];
-    if (g->full_frame) {
-        r[0] = r[1] = 0;
-        r[2] = g->width;
-        r[3] = g->height;
-    } else {
-        bhl_scene_screen_rect(s, r);
-    }
-    int k = g->aa == BHL_AA_SSAA ? g->samples : 1;
-    int rr[4] = {r[0] * k, r[1] * k, r[2] * k, r[3] * k};
-    int empty = r[2] <= r[0] || r[3] <= r[1];
+    memcpy(rgba, g->bg, (size_t)g->width * g->height * 4);
 
-    /* the background back under this frame's rectangle, then the machine and its shadow */
+    /* where each instance falls this frame; the rectangles that hold them all, and them with
+     * their shadows */
+    const int full[4] = {0, 0, g->width, g->height};
+    int boxes[BHL_SCENE_MAX_INST][4], r[4], rs[4];
+    for (int i = 0; i < s->n_inst; i++) bhl_scene_instance_rect(s, i, 0, boxes[i]);
+    bhl_scene_screen_rect(s, 1, rs);
+    if (g->full_frame)
+        memcpy(r, full, sizeof r);
+    else
+        bhl_scene_screen_rect(s, 0, r);
+
+    /* the shadow on the ground (mask drawn, read back, applied to the background); then tiles
+     * on a fixed grid (a pixel is always drawn through the same tile): the ground's depth
+     * when a mesh dips below it, the instances that reach the tile; resolve, read back,
+     * composite over the shaded background */
+    if (s->shadow.enabled && !rect_empty(rs)) {
+        draw_shadow_mask(g, s);
+        shade_background(g, rs, (unsigned)lround(255.0 * (1.0 - s->shadow.keep)), rgba);
+    }
+    if (!rect_empty(r)) {
+        int dips = below_ground(s);
+        for (int ty = r[1] / g->tile * g->tile; ty < r[3]; ty += g->tile)
+            for (int tx = r[0] / g->tile * g->tile; tx < r[2]; tx += g->tile) {
+                int t[4] = {tx, ty, tx + g->tile, ty + g->tile}, tr[4];
+                rect_and(t, r, tr);
+                if (rect_empty(tr)) continue;
+                unsigned char mask[BHL_SCENE_MAX_INST];
+                for (int i = 0; i < s->n_inst; i++) {
+                    int o[4];
+                    rect_and(boxes[i], tr, o);
+                    mask[i] = !rect_empty(o);
+                }
+                bind_tile(g, t, tr);
+                if (dips) draw_ground_depth(g, s);
+                if (g->cull)
+                    glEnable(GL_CULL_FACE);
+                else
+                    glDisable(GL_CULL_FACE);
+                draw_meshes(g, s, mask);
+                glDisable(GL_CULL_FACE);
+                glFrontFace(GL_CCW);
+                GLuint fb = resolve_tile(g, t, tr);
+                read_tile(g, fb, t, tr);
+                composite(g, tr, rgba);
+            }
+    }
     glDisable(GL_SCISSOR_TEST);
-    if (!empty) {
-        blit(g->fb_bg, g->fb_draw, r, k, k,
-             GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
-        glBindFramebuffer(GL_FRAMEBUFFER, g->fb_draw);
-        glViewport(0, 0, g->rw, g->rh);
-        glEnable(GL_SCISSOR_TEST);
-        glScissor(rr[0], rr[1], rr[2] - rr[0], rr[3] - rr[1]);
-        glEnable(GL_DEPTH_TEST);
-        glDepthFunc(GL_LESS);
-        glDepthMask(GL_TRUE);
-        if (g->cull)
-            glEnable(GL_CULL_FACE);
-        else
-            glDisable(GL_CULL_FACE);
-        draw_meshes(g, s);
-        glDisable(GL_CULL_FACE);
-        glFrontFace(GL_CCW);
-        draw_shadows(g, s);
-        glDisable(GL_SCISSOR_TEST);
-    }
-    /* the output: the background where the last frame drew, this frame's rectangle resolved */
-    int clean[4];
-    rect_union(g->prev_rect, r, clean);
-    if (clean[2] > clean[0] && clean[3] > clean[1])
-        blit(g->fb_bg_out, g->fb_out, clean, 1, 1, GL_COLOR_BUFFER_BIT);
-    if (!empty) resolve(g, r);
-    memcpy(g->prev_rect, r, sizeof g->prev_rect);
-
-    /* straight into the caller's buffer, top row first */
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, g->fb_out);
-    glPixelStorei(GL_PACK_ALIGNMENT, 4);
-    glPixelStorei(GL_PACK_ROW_LENGTH, 0);
-    if (g->pack_invert) glPixelStorei(GL_PACK_INVERT_MESA, 1);
-    glReadPixels(0, 0, g->width, g->height, GL_RGBA, GL_UNSIGNED_BYTE, rgba);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     GLenum e = glGetError();
     if (e != GL_NO_ERROR) {
         snprintf(err, errlen, "GL: error 0x%x while drawing", (unsigned)e);
         return BHL_EINVAL;
-    }
-    /* without the extension: flip the rows here */
-    if (!g->pack_invert) {
-        size_t row = (size_t)g->width * 4;
-        uint8_t tmp[4096];
-        for (int y = 0; y < g->height / 2; y++) {
-            uint8_t *a = rgba + (size_t)y * row, *b = rgba + (size_t)(g->height - 1 - y) * row;
-            for (size_t off = 0; off < row; off += sizeof tmp) {
-                size_t n = row - off < sizeof tmp ? row - off : sizeof tmp;
-                memcpy(tmp, a + off, n);
-                memcpy(a + off, b + off, n);
-                memcpy(b + off, tmp, n);
-            }
-        }
     }
     return BHL_OK;
 }

@@ -99,6 +99,8 @@ static int zlib_strategy(int s)
         return Z_FILTERED;
     case BHL_PNG_STRATEGY_RLE:
         return Z_RLE;
+    case BHL_PNG_STRATEGY_HUFFMAN:
+        return Z_HUFFMAN_ONLY;
     default:
         return Z_DEFAULT_STRATEGY;
     }
@@ -129,7 +131,7 @@ int bhl_png_encode(const bhl_frame *f, const bhl_png_opts *o, bhl_bytes *out, ch
         return -1;
     }
     if (o->level < 0 || o->level > 9 || o->filter < 0 || o->filter > BHL_PNG_FILTER_ALL ||
-        o->strategy < 0 || o->strategy > BHL_PNG_STRATEGY_RLE) {
+        o->strategy < 0 || o->strategy > BHL_PNG_STRATEGY_HUFFMAN) {
         snprintf(err, errlen, "PNG: bad options (level %d, filter %d, strategy %d)", o->level,
                  o->filter, o->strategy);
         return -1;
@@ -319,6 +321,7 @@ struct bhl_png_pool {
 static void *pool_worker(void *arg)
 {
     bhl_png_pool *p = arg;
+    pthread_setname_np(pthread_self(), "bhl-png");
     bhl_bytes buf = {0};
     char err[BHL_ERRLEN];
     pthread_mutex_lock(&p->mu);

@@ -73,6 +73,20 @@ bhl_render_opts bhl_render_default_opts(void)
     return o;
 }
 
+void bhl_hud_from_sim(const bhl_sim_output *o, bhl_hud_values *v)
+{
+    memset(v, 0, sizeof *v);
+    v->t = o->t;
+    v->throttle = o->controls.throttle;
+    v->spool_lift = o->controls.spool_lift;
+    v->spool_bucket = o->controls.spool_bucket;
+    if (o->hyd) {
+        v->engine_speed = o->hyd->engine_speed;
+        v->p_lift_head = o->hyd->p[BHL_N_LIFT_HEAD];
+    }
+    v->relief_open = (o->warnings & BHL_WARN_RELIEF) != 0;
+}
+
 /* ---------------------------------------------------------------- create */
 
 static int check_opts(const bhl_render_opts *o, char *err, size_t errlen)
@@ -96,6 +110,11 @@ static int check_opts(const bhl_render_opts *o, char *err, size_t errlen)
         snprintf(err, errlen, "anti-aliasing method %d unknown", o->aa);
         return -1;
     }
+    if (o->tile < 0 || o->tile > FRAME_MAX) {
+        snprintf(err, errlen, "tile %d pixels: must be 0 (default) or up to %d", o->tile,
+                 FRAME_MAX);
+        return -1;
+    }
     if (o->queue_frames < 1 || o->queue_frames > 64 || o->png_workers < 1 || o->png_workers > 8) {
         snprintf(err, errlen, "PNG queue %d frames / %d workers: must be 1..64 / 1..8",
                  o->queue_frames, o->png_workers);
@@ -103,7 +122,7 @@ static int check_opts(const bhl_render_opts *o, char *err, size_t errlen)
     }
     if (o->png.level < 0 || o->png.level > 9 || o->png.filter < 0 ||
         o->png.filter > BHL_PNG_FILTER_ALL || o->png.strategy < 0 ||
-        o->png.strategy > BHL_PNG_STRATEGY_RLE) {
+        o->png.strategy > BHL_PNG_STRATEGY_HUFFMAN) {
         snprintf(err, errlen, "PNG level %d, filter %d, strategy %d: out of range", o->png.level,
                  o->png.filter, o->png.strategy);
         return -1;
@@ -214,7 +233,7 @@ int bhl_renderer_create(const bhl_model *m, const bhl_render_opts *opts, bhl_ren
             bhl_scene_set_bounds(&r->scene, i, r->mesh[i]->bbox_min, r->mesh[i]->bbox_max);
 
     /* the GL context and the meshes on it */
-    bhl_gl_opts go = {o->width, o->height, o->aa, o->aa_samples, o->cull};
+    bhl_gl_opts go = {o->width, o->height, o->aa, o->aa_samples, o->cull, o->tile};
     rc = bhl_gl_create(&go, &r->gl, err, errlen);
     if (rc != BHL_OK) goto fail;
     for (int i = 0; i < BHL_SCENE_MESH_SLOTS; i++) {

@@ -43,9 +43,10 @@
 /* shadows: cast when the key light is at least this high; the ground keeps this much light */
 #define SHADOW_MIN_SIN_ELEVATION 0.17
 #define SHADOW_KEEP              0.55f
-/* padding of the screen rectangle around the projected bounds, pixels (anti-aliasing
- * footprint and rounding) */
-#define RECT_PAD_PX 3
+/* padding of the screen rectangle around the projected bounds, pixels: anti-aliasing, rounding
+ * and the soft edge of the shadow (a half-resolution mask sampled bilinearly reaches 3 pixels
+ * past the shadow's outline) */
+#define RECT_PAD_PX 4
 
 /* colours as sRGB triples: concrete-grey ground, darker grid, a pale sky gradient */
 static const double GROUND_SRGB[3] = {0.62, 0.61, 0.58};
@@ -480,28 +481,33 @@ static int rect_add(const bhl_scene *s, const double p[3], double lo[2], double 
     return 0;
 }
 
-void bhl_scene_screen_rect(const bhl_scene *s, int rect[4])
+/* a pixel rectangle from projected extents, padded and clamped to the frame */
+static void rect_from(const bhl_scene *s, const double lo[2], const double hi[2], int rect[4])
 {
+    double x0 = floor(lo[0]) - RECT_PAD_PX, y0 = floor(lo[1]) - RECT_PAD_PX;
+    double x1 = ceil(hi[0]) + RECT_PAD_PX, y1 = ceil(hi[1]) + RECT_PAD_PX;
+    rect[0] = x0 < 0 ? 0 : x0 > s->width ? s->width : (int)x0;
+    rect[1] = y0 < 0 ? 0 : y0 > s->height ? s->height : (int)y0;
+    rect[2] = x1 < 0 ? 0 : x1 > s->width ? s->width : (int)x1;
+    rect[3] = y1 < 0 ? 0 : y1 > s->height ? s->height : (int)y1;
+}
+
+void bhl_scene_instance_rect(const bhl_scene *s, int i, int with_shadow, int rect[4])
+{
+    const bhl_instance *in = &s->inst[i];
     double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
-    int full = 0;
-    for (int i = 0; i < s->n_inst && !full; i++) {
-        const bhl_instance *in = &s->inst[i];
-        if (!s->has_bounds[in->mesh]) {
-            full = 1;
-            break;
-        }
-        for (int k = 0; k < 8 && !full; k++) {
-            double c[4] = {k & 1 ? s->bounds_max[in->mesh][0] : s->bounds_min[in->mesh][0],
-                           k & 2 ? s->bounds_max[in->mesh][1] : s->bounds_min[in->mesh][1],
-                           k & 4 ? s->bounds_max[in->mesh][2] : s->bounds_min[in->mesh][2], 1.0};
-            double w[4];
-            bhl_mat4_apply(in->model, c, w);
-            if (rect_add(s, w, lo, hi)) full = 1;
-            if (s->shadow.enabled && !full) {
-                double sp[3];
-                bhl_scene_shadow_point(s, w, sp);
-                if (rect_add(s, sp, lo, hi)) full = 1;
-            }
+    int full = !s->has_bounds[in->mesh];
+    for (int k = 0; k < 8 && !full; k++) {
+        double c[4] = {k & 1 ? s->bounds_max[in->mesh][0] : s->bounds_min[in->mesh][0],
+                       k & 2 ? s->bounds_max[in->mesh][1] : s->bounds_min[in->mesh][1],
+                       k & 4 ? s->bounds_max[in->mesh][2] : s->bounds_min[in->mesh][2], 1.0};
+        double w[4];
+        bhl_mat4_apply(in->model, c, w);
+        if (rect_add(s, w, lo, hi)) full = 1;
+        if (with_shadow && s->shadow.enabled && !full) {
+            double sp[3];
+            bhl_scene_shadow_point(s, w, sp);
+            if (rect_add(s, sp, lo, hi)) full = 1;
         }
     }
     if (full) {
@@ -510,16 +516,25 @@ void bhl_scene_screen_rect(const bhl_scene *s, int rect[4])
         rect[3] = s->height;
         return;
     }
-    if (s->n_inst == 0 || !(hi[0] >= lo[0])) {
-        rect[0] = rect[1] = rect[2] = rect[3] = 0;
-        return;
+    rect_from(s, lo, hi, rect);
+}
+
+void bhl_scene_screen_rect(const bhl_scene *s, int with_shadow, int rect[4])
+{
+    rect[0] = rect[1] = rect[2] = rect[3] = 0;
+    for (int i = 0; i < s->n_inst; i++) {
+        int r[4];
+        bhl_scene_instance_rect(s, i, with_shadow, r);
+        if (r[2] <= r[0] || r[3] <= r[1]) continue;
+        if (rect[2] <= rect[0] || rect[3] <= rect[1]) {
+            memcpy(rect, r, sizeof r);
+            continue;
+        }
+        if (r[0] < rect[0]) rect[0] = r[0];
+        if (r[1] < rect[1]) rect[1] = r[1];
+        if (r[2] > rect[2]) rect[2] = r[2];
+        if (r[3] > rect[3]) rect[3] = r[3];
     }
-    double x0 = floor(lo[0]) - RECT_PAD_PX, y0 = floor(lo[1]) - RECT_PAD_PX;
-    double x1 = ceil(hi[0]) + RECT_PAD_PX, y1 = ceil(hi[1]) + RECT_PAD_PX;
-    rect[0] = x0 < 0 ? 0 : x0 > s->width ? s->width : (int)x0;
-    rect[1] = y0 < 0 ? 0 : y0 > s->height ? s->height : (int)y0;
-    rect[2] = x1 < 0 ? 0 : x1 > s->width ? s->width : (int)x1;
-    rect[3] = y1 < 0 ? 0 : y1 > s->height ? s->height : (int)y1;
 }
 
 int bhl_scene_update(bhl_scene *s, const bhl_model *m, const bhl_pose *poses)

@@ -131,11 +131,13 @@ void bhl_scene_set_bounds(bhl_scene *s, int slot, const double min[3], const dou
  * onto it, points above it along the key light */
 void bhl_scene_shadow_point(const bhl_scene *s, const double p[3], double out[3]);
 
-/* the pixel rectangle that holds every instance and its shadow this frame, OpenGL's way:
- * x0, y0 from the bottom-left corner, x1, y1 exclusive; conservative (the projected corners of
- * each instance's bounds, padded); the whole frame when an instance has no bounds or reaches
- * behind the camera; empty (x1 <= x0) without instances */
-void bhl_scene_screen_rect(const bhl_scene *s, int rect[4]);
+/* the pixel rectangle that holds every instance (and, with_shadow, its shadow) this frame,
+ * OpenGL's way: x0, y0 from the bottom-left corner, x1, y1 exclusive; conservative (the
+ * projected corners of each instance's bounds, padded); the whole frame when an instance has
+ * no bounds or reaches behind the camera; empty (x1 <= x0) without instances */
+void bhl_scene_screen_rect(const bhl_scene *s, int with_shadow, int rect[4]);
+/* the same for instance i alone */
+void bhl_scene_instance_rect(const bhl_scene *s, int i, int with_shadow, int rect[4]);
 
 /* world point -> pixel (x right, y down from the top-left corner, pixel centres at +0.5) and
  * NDC depth; 0, or -1 behind the camera */

@@ -69,7 +69,7 @@ static int rig_open(rig *r, int w, int h, int aa, int samples)
     if (synth_create(&r->sm, 24)) return -1;
     bhl_view v = bhl_default_view();
     if (bhl_scene_init(&r->scene, r->sm.model, NULL, &v, w, h, err, sizeof err)) return -1;
-    bhl_gl_opts go = {w, h, aa, samples, 1};
+    bhl_gl_opts go = {w, h, aa, samples, 1, 0};
     int rc = bhl_gl_create(&go, &r->gl, err, sizeof err);
     if (rc != BHL_OK) {
         fprintf(stderr, "%s\n", err);
@@ -178,9 +178,9 @@ static void test_move_one_body(void)
     int box[4];
     long n = diff_box(a, b, 480, 270, box);
     CHECK(n > 200);
-    /* 2 pixels of slack: anti-aliased edges */
-    CHECK(box[0] >= floor(lo[0]) - 2 && box[2] <= ceil(hi[0]) + 2);
-    CHECK(box[1] >= floor(lo[1]) - 2 && box[3] <= ceil(hi[1]) + 2);
+    /* 3 pixels of slack: anti-aliased edges and the shadow's soft edge */
+    CHECK(box[0] >= floor(lo[0]) - 3 && box[2] <= ceil(hi[0]) + 3);
+    CHECK(box[1] >= floor(lo[1]) - 3 && box[3] <= ceil(hi[1]) + 3);
     /* and back: the first frame again, byte for byte (nothing left over from the move) */
     synth_poses(&r.sm, 0.25, p);
     CHECK(rig_draw(&r, p, b) == BHL_OK);

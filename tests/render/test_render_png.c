@@ -103,7 +103,7 @@ static void test_round_trip(void)
     /* every level, filter and strategy */
     for (int level = 0; level <= 9; level += 3)
         for (int filter = 0; filter <= BHL_PNG_FILTER_ALL; filter++)
-            for (int strat = 0; strat <= BHL_PNG_STRATEGY_RLE; strat++) {
+            for (int strat = 0; strat <= BHL_PNG_STRATEGY_HUFFMAN; strat++) {
                 bhl_png_opts o = {level, filter, strat};
                 bhl_frame f = {img, W, H, 4 * W, 4, 0};
                 CHECK(bhl_png_write(OUT "/rt.png", &f, &o, err, sizeof err) == BHL_OK);

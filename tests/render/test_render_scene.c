@@ -221,7 +221,7 @@ static void test_rect(void)
     CHECK_NEAR(sp[2], 2 - (double)s.shadow.dir[2] * 2 / s.shadow.dir[1], 1e-9);
     /* without bounds: the whole frame */
     int r[4];
-    bhl_scene_screen_rect(&s, r);
+    bhl_scene_screen_rect(&s, 1, r);
     CHECK(r[0] == 0 && r[1] == 0 && r[2] == 800 && r[3] == 450);
     for (int b = 0; b < SYN_N_BODIES; b++)
         bhl_scene_set_bounds(&s, bhl_scene_body_slot(b), sm.body_mesh[b]->bbox_min,
@@ -234,7 +234,7 @@ static void test_rect(void)
         bhl_pose p[BHL_MAX_BODIES];
         synth_poses(&sm, f / 8.0, p);
         CHECK(bhl_scene_update(&s, sm.model, p) == 0);
-        bhl_scene_screen_rect(&s, r);
+        bhl_scene_screen_rect(&s, 1, r);
         CHECK(r[2] > r[0] && r[3] > r[1]);
         CHECK((r[2] - r[0]) * (r[3] - r[1]) < 800 * 450);
         long outside = 0;
