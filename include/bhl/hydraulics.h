@@ -162,6 +162,7 @@ typedef struct bhl_solver_opts {
     double atol_speed;    /* absolute tolerance on engine speed, rad/s */
     double restart_interval; /* integrator re-initialised every this much time, s (checkpoints) */
     long max_steps;       /* internal steps per exchange step before failing */
+    int max_order;        /* highest BDF order (1..5) */
 } bhl_solver_opts;
 
 bhl_solver_opts bhl_solver_default(void);

@@ -141,6 +141,7 @@ int cmd_replay(int argc, char **argv)
         if (e == BHL_OK) e = bhl_session_step(ses, &st.u);
         if (e != BHL_OK) {
             fprintf(stderr, "bhlsim replay: %s\n", bhl_session_error(ses));
+            if (*bhl_sim_dump(sim)) fprintf(stderr, "state at the failure:\n%s", bhl_sim_dump(sim));
             code = app_exit_code(e);
             break;
         }

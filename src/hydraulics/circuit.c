@@ -64,6 +64,7 @@ struct bhl_circuit {
     bhl_circuit_input u0, u1;
     bhl_circuit_output out;
     int fail_rhs;             /* testing: the right-hand side fails (fault injection) */
+    long retries;             /* exchange steps retried after a solver failure */
     char error[512];
 };
 
@@ -314,6 +315,9 @@ bhl_solver_opts bhl_solver_default(void)
      * either way); the cost is within measurement noise (docs/hydraulics.md) */
     o.restart_interval = 0.1;
     o.max_steps = 20000;
+    /* CVODES's full BDF order; a step that fails is retried from a fresh history
+     * (bhl_circuit_advance_to) */
+    o.max_order = 5;
     return o;
 }
 
@@ -409,7 +413,8 @@ bhl_circuit *bhl_circuit_create(const bhl_model *m, const bhl_circuit_init *init
     jacobian_pattern(pattern);
     char msg[256];
     c->it = bhl_integrator_create(N_STATE, N_QUAD, rhs, quad, c, 0.0, c->y, c->q, c->opts.rtol,
-                                  atol, pattern, scale, c->opts.max_steps, msg, sizeof msg);
+                                  atol, pattern, scale, c->opts.max_steps, c->opts.max_order, msg,
+                                  sizeof msg);
     if (!c->it) {
         snprintf(err, errlen, "circuit: %s", msg);
         free(c);
@@ -425,6 +430,11 @@ void bhl_circuit_destroy(bhl_circuit *c)
     bhl_integrator_destroy(c->it);
     free(c);
 }
+
+/* internal steps the first attempt at an exchange step may take (an ordinary one takes a few;
+ * a run through an end-stop impact at most a few hundred): beyond it the step is retried from
+ * a fresh history with the full budget, opts.max_steps */
+#define FIRST_TRY_STEPS 2000
 
 /* is t on the restart grid (a whole multiple of the interval, within 1 ns) */
 static int on_restart_grid(double t, double interval)
@@ -454,10 +464,18 @@ int bhl_circuit_advance_to(bhl_circuit *c, const bhl_circuit_input *u0,
         snprintf(c->error, sizeof c->error, "circuit: step to %.9f s from %.9f s", t1, c->t);
         return BHL_EINVAL;
     }
-    if (bhl_integrator_advance(c->it, t1, c->y, c->q, msg, sizeof msg) != 0) {
-        snprintf(c->error, sizeof c->error, "hydraulic solver failed at t = %.6f s: %s", c->t,
-                 msg);
-        return BHL_ESOLVER;
+    if (bhl_integrator_advance(c->it, t1, FIRST_TRY_STEPS, c->y, c->q, msg, sizeof msg) != 0) {
+        /* once more from the step's start with a fresh history: a high-order history can
+         * lock onto a lightly damped oscillation and shrink the steps to nothing (seen under
+         * random operator input, tools/soak); the restart takes it from order 1 */
+        c->retries++;
+        if (c->fail_rhs || bhl_integrator_reinit(c->it, c->t, c->y, c->q) != 0 ||
+            bhl_integrator_advance(c->it, t1, c->opts.max_steps, c->y, c->q, msg, sizeof msg) !=
+                0) {
+            snprintf(c->error, sizeof c->error, "hydraulic solver failed at t = %.6f s: %s",
+                     c->t, msg);
+            return BHL_ESOLVER;
+        }
     }
     c->t = t1;
     for (int i = 0; i < N_STATE; i++) {
@@ -523,8 +541,8 @@ void bhl_circuit_diagnose(const bhl_circuit *c, char *buf, size_t n)
     bhl_integrator_stats(c->it, &steps, &nrhs, &jacs);
     snprintf(buf, n,
              "steps %ld, rhs %ld, jacobians %ld, error-test fails %ld, convergence fails %ld, "
-             "last step %.3g s (order %d), worst local error in %s (%.3g)",
-             steps, nrhs, jacs, d.err_test_fails, d.conv_fails, d.h_last, d.order,
+             "retried steps %ld, last step %.3g s (order %d), worst local error in %s (%.3g)",
+             steps, nrhs, jacs, d.err_test_fails, d.conv_fails, c->retries, d.h_last, d.order,
              d.worst < BHL_N_COUNT ? bhl_node_name(d.worst) : "engine speed", d.worst_err);
 }
 

@@ -128,8 +128,8 @@ void bhl_integrator_destroy(bhl_integrator *it)
 bhl_integrator *bhl_integrator_create(int n, int nq, bhl_rhs_fn f, bhl_quad_fn fq, void *user,
                                       double t0, const double *y0, const double *q0, double rtol,
                                       const double *atol, const unsigned char *pattern,
-                                      const double *scale, long max_steps, char *err,
-                                      size_t errlen)
+                                      const double *scale, long max_steps, int max_order,
+                                      char *err, size_t errlen)
 {
     bhl_integrator *it = calloc(1, sizeof *it);
     if (!it) {
@@ -164,6 +164,7 @@ bhl_integrator *bhl_integrator_create(int n, int nq, bhl_rhs_fn f, bhl_quad_fn f
     if (!it->ls) goto fail;
     if (CVodeSetLinearSolver(it->mem, it->ls, it->jac) != CV_SUCCESS) goto fail;
     if (CVodeSetMaxNumSteps(it->mem, max_steps) != CV_SUCCESS) goto fail;
+    if (max_order > 0 && CVodeSetMaxOrd(it->mem, max_order) != CV_SUCCESS) goto fail;
     /* our own Jacobian: grouped difference quotients in preallocated memory */
     what = "Jacobian workspace";
     it->pattern = malloc((size_t)n * (size_t)n);
@@ -194,11 +195,12 @@ fail:
     return NULL;
 }
 
-int bhl_integrator_advance(bhl_integrator *it, double t1, double *y, double *q, char *err,
-                           size_t errlen)
+int bhl_integrator_advance(bhl_integrator *it, double t1, long max_steps, double *y, double *q,
+                           char *err, size_t errlen)
 {
     realtype tret = 0;
     it->msg[0] = '\0';
+    if (max_steps > 0) CVodeSetMaxNumSteps(it->mem, max_steps);
     if (CVodeSetStopTime(it->mem, t1) != CV_SUCCESS) {
         snprintf(err, errlen, "cannot set the stop time: %s", it->msg);
         return -1;

@@ -15,20 +15,21 @@ typedef struct bhl_integrator bhl_integrator;
 /* pattern: n x n bytes, pattern[i * n + j] != 0 when f_i may depend on y_j (NULL: dense).
  * The Jacobian is then formed by difference quotients over groups of columns that share no
  * row (a greedy colouring), in preallocated memory; scale[j] is a typical magnitude of y_j
- * (sets the perturbation). */
+ * (sets the perturbation).  max_order caps the BDF order (0: CVODES's 5). */
 bhl_integrator *bhl_integrator_create(int n, int nq, bhl_rhs_fn f, bhl_quad_fn fq, void *user,
                                       double t0, const double *y0, const double *q0, double rtol,
                                       const double *atol, const unsigned char *pattern,
-                                      const double *scale, long max_steps, char *err,
-                                      size_t errlen);
+                                      const double *scale, long max_steps, int max_order,
+                                      char *err, size_t errlen);
 /* right-hand-side evaluations spent on Jacobians, and the number of column groups */
 void bhl_integrator_jac_stats(const bhl_integrator *it, long *rhs, int *groups);
 void bhl_integrator_destroy(bhl_integrator *it);
 
 /* integrate to exactly t1 (the integrator keeps its history across calls); y and q receive the
- * solution at t1.  0, or -1 with the solver's message in err. */
-int bhl_integrator_advance(bhl_integrator *it, double t1, double *y, double *q, char *err,
-                           size_t errlen);
+ * solution at t1, taking at most max_steps internal steps (0: the creation value).  0, or -1
+ * with the solver's message in err. */
+int bhl_integrator_advance(bhl_integrator *it, double t1, long max_steps, double *y, double *q,
+                           char *err, size_t errlen);
 /* forget the history and restart from (t0, y0, q0) */
 int bhl_integrator_reinit(bhl_integrator *it, double t0, const double *y0, const double *q0);
 void bhl_integrator_stats(const bhl_integrator *it, long *steps, long *rhs, long *jacs);
