@@ -4,6 +4,7 @@
 #define BHL_SCENARIO_H
 
 #include "bhl/hydraulics.h"
+#include "bhl/sim.h"
 
 #include <stddef.h>
 
@@ -62,6 +63,9 @@ typedef struct bhl_scenario {
  * for an inputs CSV) in err */
 bhl_scenario *bhl_scenario_load(const char *path, char *err, size_t errlen);
 void bhl_scenario_free(bhl_scenario *s);
+
+/* the operator's controls at time t (what a run applies at the step boundary t) */
+bhl_controls bhl_scenario_controls(const bhl_scenario *s, double t);
 
 /* checks that need the machine (spool travel within the valve's stroke); 0 or -1 + message */
 int bhl_scenario_check_machine(const bhl_scenario *s, const bhl_model *m, char *err,

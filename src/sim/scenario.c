@@ -32,6 +32,15 @@ double bhl_series_eval(const bhl_series *s, double t)
     return s->v[lo] + (s->v[hi] - s->v[lo]) * (t - s->t[lo]) / dt;
 }
 
+bhl_controls bhl_scenario_controls(const bhl_scenario *s, double t)
+{
+    bhl_controls u;
+    u.throttle = bhl_series_eval(&s->throttle, t);
+    u.spool_lift = bhl_series_eval(&s->spool_lift, t);
+    u.spool_bucket = bhl_series_eval(&s->spool_bucket, t);
+    return u;
+}
+
 static int series_alloc(bhl_series *s, int n)
 {
     s->t = calloc((size_t)(n > 0 ? n : 1), sizeof(double));
@@ -114,12 +123,20 @@ static int load_inputs_csv(bhl_scenario *s, const char *path, char *err, size_t 
         fclose(f);
         return -1;
     }
-    /* rows: at most one per line */
-    int rows = 0, c;
-    while ((c = fgetc(f)) != EOF)
+    /* rows: at most one per line; a NUL byte would hide the rest of its line from the parser
+     * below, which then takes the line in pieces (more rows than lines) */
+    int rows = 0, c, nul = 0;
+    while ((c = fgetc(f)) != EOF) {
         if (c == '\n') rows++;
+        nul |= c == '\0';
+    }
     rows++;
     rewind(f);
+    if (nul) {
+        snprintf(err, errlen, "%s: not a text file (contains a NUL byte)", path);
+        fclose(f);
+        return -1;
+    }
     if (rows > BHL_SCENARIO_MAX_POINTS + 2) {
         snprintf(err, errlen, "%s: more than %d rows", path, BHL_SCENARIO_MAX_POINTS);
         fclose(f);
