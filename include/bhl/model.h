@@ -281,6 +281,10 @@ typedef struct bhl_model {
 /* load and validate a machine description; NULL on error with "FILE: key.path: reason" in
  * err.  The model is immutable afterwards. */
 bhl_model *bhl_model_load(const char *path, char *err, size_t errlen);
+/* the same from bytes in memory (fuzzing, embedded files): `name` stands for the path in
+ * messages, in model.path and as the base of mesh_dir; at most 4 MiB, like a file */
+bhl_model *bhl_model_load_mem(const char *name, const void *bytes, size_t len, char *err,
+                              size_t errlen);
 void bhl_model_free(bhl_model *m);
 
 /* index of a body or joint by name, -1 when absent */

@@ -216,11 +216,9 @@ static void load_hydraulics(bhl_jobj *o, bhl_hydraulics *h)
     h->pump.eff_mech = h->pump.eff_total_nom / h->pump.eff_vol_nom;
 }
 
-bhl_model *bhl_model_load(const char *path, char *err, size_t errlen)
+/* the model from a parsed reader (closed here); `path` names the file and anchors mesh_dir */
+static bhl_model *load_reader(bhl_jreader *r, const char *path, char *err, size_t errlen)
 {
-    if (err && errlen) err[0] = '\0';
-    bhl_jreader *r = bhl_jreader_open(path, BHL_JSON_MAX_BYTES, err, errlen);
-    if (!r) return NULL;
     bhl_model *m = calloc(1, sizeof *m);
     if (!m) {
         snprintf(err, errlen, "%s: out of memory", path);
@@ -254,6 +252,28 @@ bhl_model *bhl_model_load(const char *path, char *err, size_t errlen)
     snprintf(m->sha256, sizeof m->sha256, "%s", bhl_jreader_sha256(r));
     bhl_jreader_close(r);
     return m;
+}
+
+bhl_model *bhl_model_load(const char *path, char *err, size_t errlen)
+{
+    if (err && errlen) err[0] = '\0';
+    bhl_jreader *r = bhl_jreader_open(path, BHL_JSON_MAX_BYTES, err, errlen);
+    if (!r) return NULL;
+    return load_reader(r, path, err, errlen);
+}
+
+bhl_model *bhl_model_load_mem(const char *name, const void *bytes, size_t len, char *err,
+                              size_t errlen)
+{
+    if (err && errlen) err[0] = '\0';
+    if (len > BHL_JSON_MAX_BYTES) {
+        snprintf(err, errlen, "%s: file too large (%zu bytes, limit %u)", name, len,
+                 BHL_JSON_MAX_BYTES);
+        return NULL;
+    }
+    bhl_jreader *r = bhl_jreader_parse(name, bytes, len, err, errlen);
+    if (!r) return NULL;
+    return load_reader(r, name, err, errlen);
 }
 
 void bhl_model_free(bhl_model *m)

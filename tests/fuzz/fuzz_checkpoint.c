@@ -1,0 +1,93 @@
+/* fuzz_checkpoint: the machine state file reader (bhl_sim_restore) on a machine built once from
+ * the bundled description.  The bytes are written to state.bhl and restored as they are, then
+ * again with the machine's SHA-256 put in and the CRC-32 recomputed (so the checks behind the
+ * hash and the CRC are reached, whatever the machine file's hash is today).  A restored
+ * machine takes one step; the machine is reset before every restore, and built anew (the old
+ * one destroyed) after a step that failed.
+ * Properties: a refusal is a documented code with a one-line message naming the file and
+ * leaves the machine as it was; an accepted state has the clock it says and steps to a
+ * status (never a crash). */
+#include "fuzz.h"
+
+#include "bhl/bhl.h"
+#include "bhl/sim.h"
+#include "common/util.h"
+#include "net/wire.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define HEADER 112 /* magic, version, count, sha256, step, payload, time, step index */
+
+static bhl_sim *sim;
+static double *state0, *state1;
+static int n_state;
+
+/* a new machine at its initial state (after a step that left the mechanism unusable) */
+static void create(void)
+{
+    char err[1024];
+    const bhl_model *m = fuzz_machine();
+    bhl_sim_init in = bhl_sim_default_init(m);
+    bhl_sim_destroy(sim);
+    sim = bhl_sim_create(m, &in, err, sizeof err);
+    FUZZ_CHECK(sim != NULL);
+    n_state = bhl_sim_state_size(sim);
+    free(state0);
+    free(state1);
+    state0 = malloc(sizeof(double) * (size_t)n_state);
+    state1 = malloc(sizeof(double) * (size_t)n_state);
+    FUZZ_CHECK(state0 && state1);
+    bhl_sim_get_state(sim, state0);
+}
+
+int LLVMFuzzerInitialize(int *argc, char ***argv)
+{
+    (void)argc;
+    (void)argv;
+    create();
+    return 0;
+}
+
+static void restore(const uint8_t *buf, size_t len)
+{
+    char path[1024], err[1024];
+    fuzz_write("state.bhl", buf, len, path, sizeof path);
+    FUZZ_CHECK(bhl_sim_reset(sim) == BHL_OK);
+    int rc = bhl_sim_restore(sim, path, err, sizeof err);
+    if (rc != BHL_OK) {
+        FUZZ_CHECK(rc == BHL_EINVAL || rc == BHL_EVERSION);
+        fuzz_check_message(err, path);
+        /* refused: the machine is untouched */
+        bhl_sim_get_state(sim, state1);
+        FUZZ_CHECK(memcmp(state0, state1, sizeof(double) * (size_t)n_state) == 0);
+        return;
+    }
+    const bhl_sim_output *o = bhl_sim_out(sim);
+    FUZZ_CHECK(o->step == bhl_get_u64(buf + 104) && isfinite(o->t));
+    bhl_controls u = {0, 0, 0};
+    rc = bhl_sim_step(sim, &u);
+    FUZZ_CHECK(rc == BHL_OK || rc == BHL_ESOLVER || rc == BHL_ENONFINITE);
+    if (rc != BHL_OK) {
+        if (getenv("FUZZ_VERBOSE"))
+            fprintf(stderr, "fuzz: restored state fails its step: %s\n", bhl_sim_error(sim));
+        /* a failed step may leave the mechanism unusable: the next input gets a new machine */
+        create();
+    }
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    restore(data, size);
+    if (size < HEADER + 4 || size > HEADER + 8 * 65536 + 4) return 0;
+    uint8_t *buf = malloc(size);
+    if (!buf) return 0;
+    memcpy(buf, data, size);
+    memcpy(buf + 16, fuzz_machine()->sha256, 64);
+    bhl_put_u32(buf + size - 4, bhl_crc32(0, buf, size - 4));
+    restore(buf, size);
+    free(buf);
+    return 0;
+}
