@@ -206,6 +206,10 @@ int bhl_jobj_fail(bhl_jobj *o, const char *key, const char *fmt, ...)
         snprintf(r->error, sizeof r->error, "%s: %s: %s", r->file, path, reason);
     else
         snprintf(r->error, sizeof r->error, "%s: %s", r->file, reason);
+    /* keys and values quoted from the file may hold control characters (cJSON takes a raw
+     * newline inside a string): the message stays one line */
+    for (char *p = r->error; *p; p++)
+        if ((unsigned char)*p < 0x20 || *p == 0x7f) *p = '?';
     return -1;
 }
 
