@@ -18,6 +18,7 @@ struct bhl_sim {
     bhl_controls u_prev;   /* controls at the start of the next step */
     bhl_sim_output out;
     double *c_state0, *m_state0; /* initial states, for reset */
+    double *m_undo;              /* the mechanism's state before a set_state, to undo a refusal */
     char error[1024];
     char dump[4096];
     double wall_circuit, wall_mech; /* accumulated wall time of each half, s */
@@ -114,7 +115,8 @@ bhl_sim *bhl_sim_create(const bhl_model *m, const bhl_sim_init *init, char *err,
     /* initial states kept for reset (allocated here, never while stepping) */
     s->c_state0 = malloc(sizeof(double) * (size_t)bhl_circuit_state_size());
     s->m_state0 = malloc(sizeof(double) * (size_t)bhl_mech_state_size(s->mech));
-    if (!s->c_state0 || !s->m_state0) {
+    s->m_undo = malloc(sizeof(double) * (size_t)bhl_mech_state_size(s->mech));
+    if (!s->c_state0 || !s->m_state0 || !s->m_undo) {
         snprintf(err, errlen, "simulation: out of memory");
         bhl_sim_destroy(s);
         return NULL;
@@ -133,6 +135,7 @@ void bhl_sim_destroy(bhl_sim *s)
     bhl_mech_destroy(s->mech);
     free(s->c_state0);
     free(s->m_state0);
+    free(s->m_undo);
     free(s);
 }
 
@@ -336,12 +339,16 @@ int bhl_sim_set_state(bhl_sim *s, const double *buf)
         snprintf(s->error, sizeof s->error, "state: step index %g is not a whole number", buf[0]);
         return BHL_EINVAL;
     }
-    if (bhl_circuit_set_state(s->c, t, buf + 4) != BHL_OK) {
-        snprintf(s->error, sizeof s->error, "state: the circuit's clock is not at t = %.9f s", t);
-        return BHL_EINVAL;
-    }
+    /* the mechanism first: it checks everything before it changes anything; a refusal of the
+     * circuit then puts the mechanism back, so a refused state leaves the machine as it was */
+    bhl_mech_get_state(s->mech, s->m_undo);
     if (bhl_mech_set_state(s->mech, buf + 4 + nc) != BHL_OK) {
         snprintf(s->error, sizeof s->error, "state: the mechanism refused it");
+        return BHL_EINVAL;
+    }
+    if (bhl_circuit_set_state(s->c, t, buf + 4) != BHL_OK) {
+        bhl_mech_set_state(s->mech, s->m_undo);
+        snprintf(s->error, sizeof s->error, "state: the circuit's clock is not at t = %.9f s", t);
         return BHL_EINVAL;
     }
     s->out.step = (uint64_t)buf[0];
