@@ -1025,10 +1025,13 @@ void bhl_mech_destroy(bhl_mech *mc)
     if (!mc) return;
     /* after an ODE error the world may be inconsistent: destroying it is still tried */
     if (mc->world) guarded(destroy_world, mc);
+    int broken = mc->broken;
     free(mc->prev);
     free(mc->init);
     free(mc);
-    ode_release();
+    /* an ODE error unwound from inside ODE's step jobs leaves its job list busy, and closing
+     * ODE would fail its own assertion (abort): after one, ODE stays initialised */
+    if (!broken) ode_release();
 }
 
 /* one step so that ODE sizes its work memory now (it sizes it for every row a joint can
