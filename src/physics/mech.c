@@ -728,9 +728,13 @@ int bhl_mech_set_state(bhl_mech *mc, const double *s)
     for (int k = 0; k < n; k++)
         if (!isfinite(s[k])) return BHL_EINVAL;
     if (!(s[0] >= 0) || !(s[n - 1] > 0)) return BHL_EINVAL;
+    /* poses and speeds beyond MECH_DIVERGED, and quaternions far from unit length, are refused
+     * too: from them ODE's next step overflows and fails its own assertion (no status) */
     for (int i = 0; i < mc->nb; i++) {
-        const double *q = s + MECH_STATE_HEAD + MECH_BODY_STATE * i + 3;
-        if (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3] == 0) return BHL_EINVAL;
+        const double *b = s + MECH_STATE_HEAD + MECH_BODY_STATE * i, *q = b + 3;
+        double qq = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+        if (!sane3(b) || !sane3(b + 7) || !sane3(b + 10) || !(qq > 0.5 && qq < 2))
+            return BHL_EINVAL;
     }
     if (mc->broken) return BHL_ESOLVER;
     put_state(mc, s);
