@@ -736,6 +736,11 @@ int bhl_mech_set_state(bhl_mech *mc, const double *s)
         if (!sane3(b) || !sane3(b + 7) || !sane3(b + 10) || !(qq > 0.5 && qq < 2))
             return BHL_EINVAL;
     }
+    /* the tail: stop-contact bits, the cylinders' last rates, the last (sub)step's length */
+    double contact = s[n - 4], hl = s[n - 1];
+    if (!(contact == 0 || contact == 1 || contact == 2 || contact == 3)) return BHL_EINVAL;
+    if (!(fabs(s[n - 3]) < MECH_DIVERGED && fabs(s[n - 2]) < MECH_DIVERGED)) return BHL_EINVAL;
+    if (!(hl >= 0.5 * mc->h / MECH_MAX_SUBSTEPS && hl <= 2 * mc->h)) return BHL_EINVAL;
     if (mc->broken) return BHL_ESOLVER;
     put_state(mc, s);
     return BHL_OK;
