@@ -728,13 +728,16 @@ int bhl_mech_set_state(bhl_mech *mc, const double *s)
     for (int k = 0; k < n; k++)
         if (!isfinite(s[k])) return BHL_EINVAL;
     if (!(s[0] >= 0) || !(s[n - 1] > 0)) return BHL_EINVAL;
-    /* poses and speeds beyond MECH_DIVERGED, and quaternions far from unit length, are refused
-     * too: from them ODE's next step overflows and fails its own assertion (no status) */
+    /* a restored pose or speed beyond 1e4 (m, m/s, rad/s) is no machine's, and a quaternion far
+     * from unit length no rotation's: from such states (1.7e29 m is still below MECH_DIVERGED)
+     * ODE's next step overflows and fails its own assertion, which no status reports */
     for (int i = 0; i < mc->nb; i++) {
         const double *b = s + MECH_STATE_HEAD + MECH_BODY_STATE * i, *q = b + 3;
         double qq = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
-        if (!sane3(b) || !sane3(b + 7) || !sane3(b + 10) || !(qq > 0.5 && qq < 2))
-            return BHL_EINVAL;
+        if (!(qq > 0.5 && qq < 2)) return BHL_EINVAL;
+        for (int k = 0; k < 3; k++)
+            if (!(fabs(b[k]) <= 1e4 && fabs(b[7 + k]) <= 1e4 && fabs(b[10 + k]) <= 1e4))
+                return BHL_EINVAL;
     }
     /* the tail: stop-contact bits, the cylinders' last rates, the last (sub)step's length */
     double contact = s[n - 4], hl = s[n - 1];
