@@ -176,19 +176,24 @@ int bhl_png_write(const char *path, const bhl_frame *f, const bhl_png_opts *o, c
 int bhl_png_read(const char *path, size_t max_pixels, uint8_t **rgba, int *width, int *height,
                  char *err, size_t errlen);
 
-/* video from a frames directory: DIR/frame_%06d.png (from frame 0) -> DIR/video.mp4, H.264
+/* video from a frames directory: DIR/frame_%06d.png (from frame 0) -> an H.264 MP4 in
  * yuv420p with the index in front (+faststart), odd sizes padded to even */
 typedef struct bhl_video_opts {
     double fps;           /* frames per second of the sequence */
     int crf;              /* x264 constant rate factor, 0..51 (lower is better) */
     const char *preset;   /* x264 preset ("medium") */
     const char *ffmpeg;   /* program; NULL: "ffmpeg" on PATH */
-    const char *out_name; /* NULL: "video.mp4" */
+    const char *out_path; /* the video; NULL: DIR/video.mp4 (ffmpeg's log: video.log beside it) */
 } bhl_video_opts;
 bhl_video_opts bhl_video_default_opts(void);
 
 /* BHL_OK; BHL_EUNAVAIL when ffmpeg cannot be run; BHL_EIO when it fails (its last message in
- * err; its whole log in DIR/video.log) */
+ * err, its whole log in video.log beside the video); the video is written under a temporary
+ * name and renamed into place */
 int bhl_video_encode(const char *dir, const bhl_video_opts *o, char *err, size_t errlen);
+
+/* can ffmpeg (NULL: "ffmpeg" on PATH) encode H.264 here?  BHL_OK or BHL_EUNAVAIL with the
+ * reason (not found, no libx264 encoder) */
+int bhl_video_check(const char *ffmpeg, char *err, size_t errlen);
 
 #endif

@@ -1,12 +1,618 @@
-/* cmd_render.c: bhlsim render (placeholder until the verb lands) */
+/* cmd_render.c: bhlsim render SCENARIO | --from DIR: the frames and the video of a run.
+ *
+ * SCENARIO: the scenario runs as `bhlsim run` would (its timeseries and summary are written
+ * too) and a frame is drawn every 1/fps of simulated time; the frames are written by the
+ * renderer's workers into a directory of their own beside the output and moved into the run's
+ * temporary directory when the run ends well, so an interrupted or failed render leaves
+ * neither frames nor a half-written output behind.
+ * --from DIR: the frames of a finished run again, from DIR/timeseries.csv (the poses solved
+ * from the two cylinder extensions, the HUD from the recorded signals) with the machine that
+ * DIR/summary.json names (its hash must match).
+ */
 #include "app/app.h"
 
+#include "bhl/bhl.h"
+#include "bhl/kin.h"
+#include "bhl/render.h"
+#include "bhl/run.h"
+#include "common/json.h"
+#include "common/util.h"
+
+#include <errno.h>
+#include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+/* frames per second when neither the scenario nor --fps says */
+#define DEFAULT_FPS 30.0
+/* largest recorded timeseries --from reads, bytes */
+#define MAX_CSV_BYTES (1u << 30)
+
+static void help(FILE *f)
+{
+    fputs("usage: bhlsim render SCENARIO [options]\n"
+          "       bhlsim render --from DIR [options]\n"
+          "\n"
+          "Renders the loader headless (OSMesa, no display) and writes\n"
+          "  DIR/frames/frame_NNNNNN.png  one frame every 1/FPS of simulated time\n"
+          "  DIR/video.mp4                H.264 (yuv420p, +faststart) of the frames (ffmpeg)\n"
+          "With SCENARIO it runs the scenario like `bhlsim run` (timeseries.csv, summary.json,\n"
+          "no plots) into DIR (default out/NAME), swapped into place only when everything\n"
+          "succeeded.  With --from DIR it draws the frames of a finished run again from\n"
+          "DIR/timeseries.csv into DIR (or --out).  Size, frame rate, HUD and camera default to\n"
+          "the scenario's \"render\" block.\n"
+          "\n"
+          "  --out DIR           output directory\n"
+          "  --width W           frame width, pixels\n"
+          "  --height H          frame height, pixels\n"
+          "  --fps F             frames per simulated second\n"
+          "  --aa none|msaa|ssaa anti-aliasing (default msaa; docs/rendering.md)\n"
+          "  --no-hud            no gauges\n"
+          "  --no-video          frames only (no ffmpeg needed)\n"
+          "  --quiet             no progress or summary on stderr\n"
+          "\n"
+          "exit codes: 0 success, 2 bad input, 3 simulation failure, 4 I/O error or missing\n"
+          "facility (OSMesa, font, ffmpeg), 130 interrupted\n",
+          f);
+}
+
+/* ---------------------------------------------------------------- options */
+
+typedef struct render_args {
+    const char *scenario, *from, *out;
+    int width, height, aa, hud, video, quiet;
+    double fps;
+} render_args;
+
+static int parse_args(int argc, char **argv, render_args *a)
+{
+    memset(a, 0, sizeof *a);
+    a->aa = -1;
+    a->hud = -1;
+    a->video = 1;
+    for (int i = 1; i < argc; i++) {
+        const char *s = argv[i];
+        double v;
+        if (app_is(s, "--help") || app_is(s, "-h")) {
+            help(stdout);
+            return 1;
+        } else if (app_is(s, "--out") || app_is(s, "--from")) {
+            if (app_need_value("render", argc, argv, &i)) return -1;
+            if (app_is(s, "--out"))
+                a->out = argv[i];
+            else
+                a->from = argv[i];
+        } else if (app_is(s, "--width") || app_is(s, "--height")) {
+            if (app_number("render", s, i + 1 < argc ? argv[++i] : NULL, 16, 8192, &v)) return -1;
+            if (v != floor(v)) {
+                fprintf(stderr, "bhlsim render: %s: must be a whole number\n", s);
+                return -1;
+            }
+            if (app_is(s, "--width"))
+                a->width = (int)v;
+            else
+                a->height = (int)v;
+        } else if (app_is(s, "--fps")) {
+            if (app_number("render", s, i + 1 < argc ? argv[++i] : NULL, 0.1, 1000, &a->fps))
+                return -1;
+        } else if (app_is(s, "--aa")) {
+            if (app_need_value("render", argc, argv, &i)) return -1;
+            if (!strcmp(argv[i], "none"))
+                a->aa = BHL_AA_NONE;
+            else if (!strcmp(argv[i], "msaa"))
+                a->aa = BHL_AA_MSAA;
+            else if (!strcmp(argv[i], "ssaa"))
+                a->aa = BHL_AA_SSAA;
+            else {
+                fprintf(stderr, "bhlsim render: --aa: none, msaa or ssaa (is \"%s\")\n", argv[i]);
+                return -1;
+            }
+        } else if (app_is(s, "--no-hud")) {
+            a->hud = 0;
+        } else if (app_is(s, "--no-video")) {
+            a->video = 0;
+        } else if (app_is(s, "--quiet")) {
+            a->quiet = 1;
+        } else if (s[0] == '-') {
+            fprintf(stderr, "bhlsim render: unknown option \"%s\" (bhlsim render --help)\n", s);
+            return -1;
+        } else if (!a->scenario) {
+            a->scenario = s;
+        } else {
+            fprintf(stderr, "bhlsim render: one scenario at a time (also got \"%s\")\n", s);
+            return -1;
+        }
+    }
+    if (!a->scenario == !a->from) {
+        if (a->scenario)
+            fprintf(stderr, "bhlsim render: a scenario or --from DIR, not both\n");
+        else
+            help(stderr);
+        return -1;
+    }
+    return 0;
+}
+
+/* renderer options from the arguments over the scenario's render block (sc may be NULL) */
+static bhl_render_opts render_opts(const render_args *a, const bhl_scenario *sc, double *fps)
+{
+    bhl_render_opts o = bhl_render_default_opts();
+    if (sc && sc->render.width > 0) o.width = sc->render.width;
+    if (sc && sc->render.height > 0) o.height = sc->render.height;
+    if (sc) o.hud = sc->render.hud;
+    if (sc && sc->render.camera.set) {
+        const bhl_camera_def *c = &sc->render.camera;
+        o.view.explicit_eye = 1;
+        memcpy(o.view.eye, c->position, sizeof o.view.eye);
+        memcpy(o.view.target, c->target, sizeof o.view.target);
+        memcpy(o.view.up, c->up, sizeof o.view.up);
+        if (c->fov_deg > 0) o.view.fovy_deg = c->fov_deg;
+    }
+    if (a->width) o.width = a->width;
+    if (a->height) o.height = a->height;
+    if (a->aa >= 0) {
+        o.aa = a->aa;
+        o.aa_samples = a->aa == BHL_AA_MSAA ? 4 : a->aa == BHL_AA_SSAA ? 2 : 1;
+    }
+    if (a->hud >= 0) o.hud = a->hud;
+    *fps = a->fps > 0 ? a->fps : sc && sc->render.fps > 0 ? sc->render.fps : DEFAULT_FPS;
+    return o;
+}
+
+/* a directory for the frames beside the output: DIR.frames-PID */
+static void frames_tmp_dir(const char *out, char *buf, size_t n)
+{
+    snprintf(buf, n, "%s.frames-%ld", out, (long)getpid());
+}
+
+/* ---------------------------------------------------------------- rendering a run */
+
+typedef struct render_job {
+    const render_args *a;
+    const bhl_model *m;
+    bhl_render_opts ro;
+    double fps, h;
+    bhl_renderer *r;
+    char frames[1100]; /* where the workers write */
+    long frame;        /* next frame number */
+    int status;        /* BHL_* of the first renderer failure */
+    char err[BHL_ERRLEN];
+    double wall0;
+} render_job;
+
+static int job_fail(render_job *j, int status, const char *msg)
+{
+    if (j->status == BHL_OK) {
+        j->status = status;
+        snprintf(j->err, sizeof j->err, "%s", msg);
+    }
+    return status;
+}
+
+static int hook_start(void *user, const char *tmp_dir, const bhl_sim *sim)
+{
+    (void)tmp_dir;
+    render_job *j = user;
+    j->h = bhl_sim_step_size(sim);
+    char err[BHL_ERRLEN];
+    int rc = bhl_renderer_create(j->m, &j->ro, &j->r, err, sizeof err);
+    if (rc != BHL_OK) return job_fail(j, rc, err);
+    bhl_rmtree(j->frames);
+    if (bhl_renderer_output(j->r, j->frames) != BHL_OK)
+        return job_fail(j, BHL_EIO, bhl_renderer_error(j->r));
+    return BHL_OK;
+}
+
+/* every frame whose time has come: frame f at f / fps, drawn at the nearest step */
+static int hook_step(void *user, const bhl_sim *sim)
+{
+    render_job *j = user;
+    const bhl_sim_output *o = bhl_sim_out(sim);
+    while ((double)j->frame / j->fps <= o->t + 0.5 * j->h) {
+        bhl_hud_values hv;
+        bhl_hud_from_sim(o, &hv);
+        int rc = bhl_renderer_draw(j->r, o->mech->body, &hv);
+        if (rc == BHL_OK) rc = bhl_renderer_write(j->r, j->frame);
+        if (rc != BHL_OK) return job_fail(j, rc, bhl_renderer_error(j->r));
+        j->frame++;
+    }
+    return BHL_OK;
+}
+
+static int hook_finish(void *user, const char *tmp_dir, const bhl_sim *sim)
+{
+    (void)sim;
+    render_job *j = user;
+    if (bhl_renderer_finish(j->r) != BHL_OK) return job_fail(j, BHL_EIO, bhl_renderer_error(j->r));
+    char dst[1200], err[BHL_ERRLEN];
+    snprintf(dst, sizeof dst, "%s/frames", tmp_dir);
+    if (rename(j->frames, dst) != 0) {
+        snprintf(err, sizeof err, "%s: cannot move the frames into place: %s", dst,
+                 strerror(errno));
+        return job_fail(j, BHL_EIO, err);
+    }
+    snprintf(j->frames, sizeof j->frames, "%s", dst);
+    if (!j->a->video) return BHL_OK;
+    bhl_video_opts vo = bhl_video_default_opts();
+    vo.fps = j->fps;
+    char video[1200];
+    snprintf(video, sizeof video, "%s/video.mp4", tmp_dir);
+    vo.out_path = video;
+    int rc = bhl_video_encode(dst, &vo, err, sizeof err);
+    if (rc != BHL_OK) return job_fail(j, app_stop ? BHL_EINTR : rc, err);
+    return BHL_OK;
+}
+
+static int render_scenario(const render_args *a)
+{
+    char err[BHL_ERRLEN];
+    bhl_scenario *sc = bhl_scenario_load(a->scenario, err, sizeof err);
+    if (!sc) {
+        fprintf(stderr, "%s\n", err);
+        return APP_USAGE;
+    }
+    bhl_model *m = bhl_model_load(sc->machine_path, err, sizeof err);
+    if (!m) {
+        fprintf(stderr, "%s\n", err);
+        bhl_scenario_free(sc);
+        return APP_USAGE;
+    }
+    render_job j;
+    memset(&j, 0, sizeof j);
+    j.a = a;
+    j.m = m;
+    j.ro = render_opts(a, sc, &j.fps);
+    /* a missing ffmpeg is found before the simulation, not after it */
+    if (a->video && bhl_video_check(NULL, err, sizeof err) != BHL_OK) {
+        fprintf(stderr, "bhlsim render: %s\n", err);
+        bhl_model_free(m);
+        bhl_scenario_free(sc);
+        return APP_IO;
+    }
+    bhl_run_opts opts = bhl_run_default_opts();
+    char out[1024];
+    snprintf(out, sizeof out, "%s", a->out ? a->out : "");
+    if (!a->out) snprintf(out, sizeof out, "out/%s", sc->name);
+    opts.out_dir = out;
+    opts.plots = 0;
+    opts.progress = !a->quiet && app_stderr_tty();
+    app_catch_signals();
+    opts.stop = &app_stop;
+    frames_tmp_dir(out, j.frames, sizeof j.frames);
+    bhl_run_hooks hooks = {&j, hook_start, hook_step, hook_finish};
+    opts.hooks = &hooks;
+    bhl_run_result res;
+    static char dump[4096];
+    j.wall0 = bhl_now();
+    int rc = bhl_run(sc, m, &opts, &res, err, sizeof err, dump, sizeof dump);
+    double wall = bhl_now() - j.wall0;
+    /* the workers are done before anything is removed */
+    bhl_renderer_destroy(j.r);
+    if (rc != BHL_OK) {
+        bhl_rmtree(j.frames);
+        if (rc == BHL_EINTR || app_stop)
+            fprintf(stderr, "bhlsim render: interrupted; nothing written\n");
+        else if (j.status != BHL_OK)
+            fprintf(stderr, "bhlsim render: %s\n", j.err);
+        else {
+            fprintf(stderr, "bhlsim render: %s\n", err);
+            if (dump[0]) fprintf(stderr, "state at the failure:\n%s", dump);
+        }
+    } else if (!a->quiet) {
+        fprintf(stderr,
+                "%s: %ld frames of %d x %d at %g frames/s in %.1f s (%.1f frames/s with the "
+                "simulation) -> %s/%s\n",
+                sc->name, j.frame, j.ro.width, j.ro.height, j.fps, wall,
+                wall > 0 ? j.frame / wall : 0, res.out_dir, a->video ? "video.mp4" : "frames/");
+    }
+    int status = rc == BHL_OK ? BHL_OK : app_stop ? BHL_EINTR : j.status ? j.status : rc;
+    bhl_model_free(m);
+    bhl_scenario_free(sc);
+    return app_exit_code(status);
+}
+
+/* ---------------------------------------------------------------- rendering a recording */
+
+/* the columns --from needs, and where they are */
+enum {
+    C_T,
+    C_THROTTLE,
+    C_LIFT_SPOOL,
+    C_BUCKET_SPOOL,
+    C_RPM,
+    C_HEAD,
+    C_LIFT,
+    C_BUCKET,
+    C_WARN,
+    C_N
+};
+static const char *const COLUMN[C_N] = {"time_s",
+                                        "throttle",
+                                        "lift_spool_mm",
+                                        "bucket_spool_mm",
+                                        "engine_speed_rpm",
+                                        "lift_head_pressure_bar",
+                                        "lift_extension_mm",
+                                        "bucket_extension_mm",
+                                        "warnings"};
+
+typedef struct recording {
+    long n;
+    double *v[C_N]; /* n values per column */
+} recording;
+
+static void recording_free(recording *r)
+{
+    for (int c = 0; c < C_N; c++) free(r->v[c]);
+}
+
+/* read the columns of DIR/timeseries.csv; 0 or -1 with "FILE:LINE: reason" */
+static int read_recording(const char *path, recording *rec, char *err, size_t errlen)
+{
+    memset(rec, 0, sizeof *rec);
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        return -1;
+    }
+    struct stat st;
+    if (fstat(fileno(f), &st) == 0 && (size_t)st.st_size > MAX_CSV_BYTES) {
+        snprintf(err, errlen, "%s: larger than %u MiB", path, MAX_CSV_BYTES >> 20);
+        fclose(f);
+        return -1;
+    }
+    size_t cap = 0;
+    char *line = NULL;
+    int idx[C_N], n_cols = 0, rc = 0;
+    for (int c = 0; c < C_N; c++) idx[c] = -1;
+    long cap_rows = 0, ln = 0;
+    while (getline(&line, &cap, f) > 0) {
+        ln++;
+        line[strcspn(line, "\r\n")] = '\0';
+        if (ln == 1) {
+            /* the header: find our columns */
+            int k = 0;
+            for (char *tok = strtok(line, ","); tok; tok = strtok(NULL, ","), k++)
+                for (int c = 0; c < C_N; c++)
+                    if (!strcmp(tok, COLUMN[c])) idx[c] = k;
+            n_cols = k;
+            for (int c = 0; c < C_N; c++)
+                if (idx[c] < 0) {
+                    snprintf(err, errlen, "%s:1: no column %s (not a bhlsim timeseries)", path,
+                             COLUMN[c]);
+                    rc = -1;
+                    break;
+                }
+            if (rc) break;
+            continue;
+        }
+        if (!line[0]) continue;
+        if (rec->n == cap_rows) {
+            cap_rows = cap_rows ? 2 * cap_rows : 4096;
+            for (int c = 0; c < C_N; c++) {
+                double *p = realloc(rec->v[c], (size_t)cap_rows * sizeof *p);
+                if (!p) {
+                    snprintf(err, errlen, "%s: out of memory", path);
+                    rc = -1;
+                    break;
+                }
+                rec->v[c] = p;
+            }
+            if (rc) break;
+        }
+        /* the values of this row */
+        char *p = line;
+        int k = 0;
+        for (; k < n_cols && rc == 0; k++) {
+            char *end;
+            double v = strtod(p, &end);
+            if (end == p || !isfinite(v) || (*end != ',' && *end != '\0')) {
+                snprintf(err, errlen, "%s:%ld: column %d is not a number", path, ln, k + 1);
+                rc = -1;
+                break;
+            }
+            for (int c = 0; c < C_N; c++)
+                if (idx[c] == k) rec->v[c][rec->n] = v;
+            p = *end ? end + 1 : end;
+            if (!*end && k + 1 < n_cols) {
+                snprintf(err, errlen, "%s:%ld: %d columns, the header has %d", path, ln, k + 1,
+                         n_cols);
+                rc = -1;
+            }
+        }
+        if (rc) break;
+        if (rec->n > 0 && !(rec->v[C_T][rec->n] > rec->v[C_T][rec->n - 1])) {
+            snprintf(err, errlen, "%s:%ld: time must increase", path, ln);
+            rc = -1;
+            break;
+        }
+        rec->n++;
+    }
+    free(line);
+    fclose(f);
+    if (rc == 0 && rec->n < 1) {
+        snprintf(err, errlen, "%s: no rows", path);
+        rc = -1;
+    }
+    if (rc) recording_free(rec);
+    return rc;
+}
+
+/* the recorded values at time t (linear between rows; the warnings of the row before) */
+static void recording_at(const recording *rec, double t, double v[C_N])
+{
+    long lo = 0, hi = rec->n - 1;
+    if (t <= rec->v[C_T][0]) hi = 0;
+    while (hi - lo > 1) {
+        long mid = (lo + hi) / 2;
+        if (rec->v[C_T][mid] <= t)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    double t0 = rec->v[C_T][lo], t1 = rec->v[C_T][hi];
+    double u = t1 > t0 ? (t - t0) / (t1 - t0) : 0;
+    if (u < 0) u = 0;
+    if (u > 1) u = 1;
+    for (int c = 0; c < C_N; c++) v[c] = rec->v[c][lo] + u * (rec->v[c][hi] - rec->v[c][lo]);
+    v[C_WARN] = rec->v[C_WARN][lo];
+}
+
+/* the machine a recording was made with (summary.json), checked against its hash */
+static bhl_model *recording_machine(const char *dir, char *err, size_t errlen)
+{
+    char path[1100], machine[1024] = "", sha[80] = "";
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    bhl_jreader *r = bhl_jreader_open(path, BHL_JSON_MAX_BYTES, err, errlen);
+    if (!r) return NULL;
+    bhl_jobj root;
+    if (!bhl_jreader_root(r, &root)) {
+        bhl_jobj_str(&root, "machine", machine, sizeof machine);
+        bhl_jobj_str(&root, "machine_sha256", sha, sizeof sha);
+    }
+    if (bhl_jreader_failed(r)) {
+        snprintf(err, errlen, "%s", bhl_jreader_error(r));
+        bhl_jreader_close(r);
+        return NULL;
+    }
+    bhl_jreader_close(r);
+    bhl_model *m = bhl_model_load(machine, err, errlen);
+    if (!m) return NULL;
+    if (strcmp(m->sha256, sha) != 0) {
+        snprintf(err, errlen,
+                 "%s: recorded with another version of %s (sha256 %.12s..., now %.12s...); "
+                 "render the scenario again",
+                 path, machine, sha, m->sha256);
+        bhl_model_free(m);
+        return NULL;
+    }
+    return m;
+}
+
+static int render_from(const render_args *a)
+{
+    char err[BHL_ERRLEN], path[1100];
+    bhl_model *m = recording_machine(a->from, err, sizeof err);
+    if (!m) {
+        fprintf(stderr, "%s\n", err);
+        return APP_USAGE;
+    }
+    recording rec;
+    snprintf(path, sizeof path, "%s/timeseries.csv", a->from);
+    if (read_recording(path, &rec, err, sizeof err)) {
+        fprintf(stderr, "%s\n", err);
+        bhl_model_free(m);
+        return APP_USAGE;
+    }
+    double fps;
+    bhl_render_opts ro = render_opts(a, NULL, &fps);
+    const char *out = a->out ? a->out : a->from;
+    int status = BHL_OK;
+    if (a->video && bhl_video_check(NULL, err, sizeof err) != BHL_OK) {
+        fprintf(stderr, "bhlsim render: %s\n", err);
+        status = BHL_EUNAVAIL;
+    }
+    bhl_renderer *r = NULL;
+    char frames[1100];
+    frames_tmp_dir(out, frames, sizeof frames);
+    if (status == BHL_OK && bhl_mkdirs(out) != 0) {
+        fprintf(stderr, "bhlsim render: %s: cannot create: %s\n", out, strerror(errno));
+        status = BHL_EIO;
+    }
+    if (status == BHL_OK) {
+        status = bhl_renderer_create(m, &ro, &r, err, sizeof err);
+        if (status != BHL_OK) fprintf(stderr, "bhlsim render: %s\n", err);
+    }
+    if (status == BHL_OK) {
+        bhl_rmtree(frames);
+        status = bhl_renderer_output(r, frames);
+        if (status != BHL_OK) fprintf(stderr, "bhlsim render: %s\n", bhl_renderer_error(r));
+    }
+    /* the frames: poses solved from the recorded extensions, each from the one before */
+    app_catch_signals();
+    double t_end = rec.v[C_T][rec.n - 1], wall0 = bhl_now();
+    long n_frames = (long)floor(t_end * fps + 1e-9) + 1, f = 0;
+    bhl_pose guess[BHL_MAX_BODIES], p[BHL_MAX_BODIES];
+    bhl_kin_initial(m, guess);
+    int tty = !a->quiet && app_stderr_tty();
+    for (; f < n_frames && status == BHL_OK; f++) {
+        if (app_stop) {
+            status = BHL_EINTR;
+            break;
+        }
+        double v[C_N], t = f / fps;
+        recording_at(&rec, t, v);
+        if (bhl_kin_solve(m, v[C_LIFT] * 1e-3, v[C_BUCKET] * 1e-3, guess, p, err, sizeof err)) {
+            fprintf(stderr, "bhlsim render: %s: t = %.3f s: %s\n", path, t, err);
+            status = BHL_EINVAL;
+            break;
+        }
+        memcpy(guess, p, sizeof guess);
+        bhl_hud_values hv = {t,
+                             v[C_THROTTLE],
+                             v[C_LIFT_SPOOL] * 1e-3,
+                             v[C_BUCKET_SPOOL] * 1e-3,
+                             v[C_RPM] * M_PI / 30.0,
+                             v[C_HEAD] * 1e5,
+                             ((unsigned)v[C_WARN] & BHL_WARN_RELIEF) != 0};
+        status = bhl_renderer_draw(r, p, &hv);
+        if (status == BHL_OK) status = bhl_renderer_write(r, f);
+        if (status != BHL_OK) fprintf(stderr, "bhlsim render: %s\n", bhl_renderer_error(r));
+        if (tty && f % 10 == 0)
+            fprintf(stderr, "\r  frame %ld / %ld  t = %.2f s", f + 1, n_frames, t);
+    }
+    if (tty) fputc('\n', stderr);
+    if (r && bhl_renderer_finish(r) != BHL_OK && status == BHL_OK) {
+        fprintf(stderr, "bhlsim render: %s\n", bhl_renderer_error(r));
+        status = BHL_EIO;
+    }
+    bhl_renderer_destroy(r);
+    /* the frames into place (replacing earlier ones), then the video */
+    char dst[1200], old[1200];
+    snprintf(dst, sizeof dst, "%s/frames", out);
+    snprintf(old, sizeof old, "%s/frames.old-%ld", out, (long)getpid());
+    if (status == BHL_OK) {
+        struct stat st;
+        int had = stat(dst, &st) == 0;
+        if ((had && rename(dst, old) != 0) || rename(frames, dst) != 0) {
+            fprintf(stderr, "bhlsim render: %s: cannot move the frames into place: %s\n", dst,
+                    strerror(errno));
+            if (had) rename(old, dst);
+            status = BHL_EIO;
+        } else if (had) {
+            bhl_rmtree(old);
+        }
+    }
+    bhl_rmtree(frames);
+    if (status == BHL_OK && a->video) {
+        bhl_video_opts vo = bhl_video_default_opts();
+        vo.fps = fps;
+        char video[1200];
+        snprintf(video, sizeof video, "%s/video.mp4", out);
+        vo.out_path = video;
+        status = bhl_video_encode(dst, &vo, err, sizeof err);
+        if (status != BHL_OK) fprintf(stderr, "bhlsim render: %s\n", err);
+    }
+    if (status == BHL_EINTR || app_stop) {
+        fprintf(stderr, "bhlsim render: interrupted; nothing written\n");
+        status = BHL_EINTR;
+    } else if (status == BHL_OK && !a->quiet) {
+        double wall = bhl_now() - wall0;
+        fprintf(stderr, "%s: %ld frames of %d x %d at %g frames/s in %.1f s -> %s/%s\n", a->from,
+                n_frames, ro.width, ro.height, fps, wall, out, a->video ? "video.mp4" : "frames/");
+    }
+    recording_free(&rec);
+    bhl_model_free(m);
+    return app_exit_code(status);
+}
 
 int cmd_render(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    fprintf(stderr, "bhlsim render: not available in this build yet\n");
-    return APP_IO;
+    render_args a;
+    int rc = parse_args(argc, argv, &a);
+    if (rc) return rc > 0 ? APP_OK : APP_USAGE;
+    return a.from ? render_from(&a) : render_scenario(&a);
 }

@@ -71,9 +71,14 @@ int bhl_video_encode(const char *dir, const bhl_video_opts *o, char *err, size_t
         return BHL_EINVAL;
     }
     snprintf(pattern, sizeof pattern, "%s/%s", dir, FRAME_PATTERN);
-    snprintf(out, sizeof out, "%s/%s", dir, o->out_name ? o->out_name : VIDEO_NAME);
+    if (o->out_path)
+        snprintf(out, sizeof out, "%s", o->out_path);
+    else
+        snprintf(out, sizeof out, "%s/%s", dir, VIDEO_NAME);
     snprintf(tmp, sizeof tmp, "%s.tmp%ld", out, (long)getpid());
-    snprintf(log, sizeof log, "%s/" VIDEO_LOG, dir);
+    char out_dir[1100];
+    bhl_path_dir(out, out_dir, sizeof out_dir);
+    snprintf(log, sizeof log, "%s/" VIDEO_LOG, out_dir);
     char fps[32], crf[16];
     snprintf(fps, sizeof fps, "%.6g", o->fps);
     snprintf(crf, sizeof crf, "%d", o->crf);
@@ -152,5 +157,61 @@ int bhl_video_encode(const char *dir, const bhl_video_opts *o, char *err, size_t
         return BHL_EIO;
     }
     if (stat(log, &st) == 0 && st.st_size == 0) unlink(log);
+    return BHL_OK;
+}
+
+/* run prog with args, stdout to a file; the exit status, or -1 with errno-style code in *e */
+static int run_capture(const char *prog, char *const argv[], const char *out_file, int *e)
+{
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 1, out_file, O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
+    pid_t pid;
+    int rc = strchr(prog, '/') ? posix_spawn(&pid, prog, &fa, NULL, argv, environ)
+                               : posix_spawnp(&pid, prog, &fa, NULL, argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc != 0) {
+        *e = rc;
+        return -1;
+    }
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0)
+        if (errno != EINTR) {
+            *e = errno;
+            return -1;
+        }
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+}
+
+int bhl_video_check(const char *ffmpeg, char *err, size_t errlen)
+{
+    const char *prog = ffmpeg ? ffmpeg : "ffmpeg";
+    char list[64];
+    snprintf(list, sizeof list, "/tmp/bhl-encoders.%ld", (long)getpid());
+    char *argv[] = {(char *)prog, "-hide_banner", "-encoders", NULL};
+    int e = 0, rc = run_capture(prog, argv, list, &e);
+    if (rc < 0) {
+        unlink(list);
+        snprintf(err, errlen, "%s: cannot run: %s (install ffmpeg, or render without video)", prog,
+                 strerror(e));
+        return BHL_EUNAVAIL;
+    }
+    /* the encoder list names libx264 */
+    int found = 0;
+    FILE *f = fopen(list, "rb");
+    char line[512];
+    while (f && fgets(line, sizeof line, f))
+        if (strstr(line, " libx264 ")) found = 1;
+    if (f) fclose(f);
+    unlink(list);
+    if (rc != 0 || !found) {
+        snprintf(err, errlen,
+                 "%s: %s (a build with libx264 is needed for H.264 video; or render without "
+                 "video)",
+                 prog, rc != 0 ? "does not list its encoders" : "has no libx264 encoder");
+        return BHL_EUNAVAIL;
+    }
     return BHL_OK;
 }

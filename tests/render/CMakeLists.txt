@@ -1,9 +1,14 @@
 # tests/render: the scene without GL, the OSMesa back end, PNG, HUD, video, bad render blocks.
 # Files go to this build directory (RENDER_OUT); render_synth.c is a machine built in memory.
+# Sanitizer builds: lsan.supp silences leaks made inside Mesa's OSMesa only (see the file).
 function(render_test name)
   bhl_test(${name} SOURCES ${name}.c render_synth.c ${ARGN} LABELS render)
   target_compile_definitions(${name} PRIVATE RENDER_OUT="${CMAKE_CURRENT_BINARY_DIR}")
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  if(BHL_SANITIZE)
+    set_tests_properties(${name} PROPERTIES ENVIRONMENT
+                         "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+  endif()
 endfunction()
 
 render_test(test_render_scene)

@@ -15,6 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #define OUT RENDER_OUT "/gl"
@@ -287,9 +288,31 @@ static void test_renderer_errors(void)
         fclose(f);
     }
     snprintf(fm->mech.bodies[0].mesh, sizeof fm->mech.bodies[0].mesh, "corrupt.stl");
-    CHECK(bhl_renderer_create(fm, &o, &r, err, sizeof err) == BHL_EIO);
-    CHECK(strncmp(err, OUT "/corrupt.stl: ", strlen(OUT "/corrupt.stl: ")) == 0);
-    fprintf(stderr, "corrupt mesh: %s\n", err);
+    /* assimp 5.2 leaks two objects when it rejects a file: ask in a child process that leaves
+     * with _exit (no leak check there), so the sanitizer builds still check everything else */
+    int fds[2];
+    CHECK(pipe(fds) == 0);
+    pid_t pid = fork();
+    if (pid == 0) {
+        bhl_renderer *cr = NULL;
+        char cerr[BHL_ERRLEN];
+        int crc = bhl_renderer_create(fm, &o, &cr, cerr, sizeof cerr);
+        char msg[BHL_ERRLEN + 16];
+        int n = snprintf(msg, sizeof msg, "%d %s", crc, cerr);
+        if (write(fds[1], msg, (size_t)n) < 0) _exit(2);
+        _exit(0);
+    }
+    close(fds[1]);
+    char msg[BHL_ERRLEN + 16] = "";
+    ssize_t got = read(fds[0], msg, sizeof msg - 1);
+    close(fds[0]);
+    waitpid(pid, NULL, 0);
+    msg[got > 0 ? got : 0] = '\0';
+    int crc = atoi(msg);
+    const char *cmsg = strchr(msg, ' ') ? strchr(msg, ' ') + 1 : "";
+    CHECK(crc == BHL_EIO);
+    CHECK(strncmp(cmsg, OUT "/corrupt.stl: ", strlen(OUT "/corrupt.stl: ")) == 0);
+    fprintf(stderr, "corrupt mesh: %s\n", cmsg);
     free(fm);
 
     /* the output directory: under a regular file; removed while writing */
