@@ -329,7 +329,7 @@ enum {
     C_WARN,
     C_N
 };
-static const char *const COLUMN[C_N] = {"time_s",
+static const char *const COLUMN[C_N] = {"t_s",
                                         "throttle",
                                         "lift_spool_mm",
                                         "bucket_spool_mm",

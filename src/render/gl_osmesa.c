@@ -562,7 +562,8 @@ static int setup_framebuffers(bhl_gl *g, char *err, size_t errlen)
     }
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     g->bg = malloc((size_t)g->width * g->height * 4);
-    g->tile_px = malloc((size_t)g->tile * g->tile * 4);
+    size_t tile_bytes = (size_t)g->tile * g->tile * 4, blur_bytes = (size_t)g->mw * g->mh * 2;
+    g->tile_px = malloc(tile_bytes > blur_bytes ? tile_bytes : blur_bytes);
     g->mask = malloc((size_t)g->mw * g->mh);
     g->mask_x0 = malloc((size_t)g->width * sizeof *g->mask_x0);
     g->mask_wx = malloc((size_t)g->width * sizeof *g->mask_wx);
@@ -807,8 +808,35 @@ static void draw_meshes(bhl_gl *g, const bhl_scene *s, const unsigned char *mask
     }
 }
 
-/* the shadow mask of this frame, read back: 255 where the machine's shadow falls on the
- * ground */
+/* the mask blurred by a 5-tap binomial filter along each axis (a soft penumbra that hides the
+ * stair steps of the half-resolution mask); rows of tile_px serve as scratch */
+static void blur_mask(bhl_gl *g)
+{
+    int w = g->mw, h = g->mh;
+    uint16_t *tmp = (uint16_t *)g->tile_px; /* tile_px holds w * h * 2 bytes: checked at set-up */
+    /* along x into tmp (x16), then along y back into the mask (/256) */
+    for (int y = 0; y < h; y++) {
+        const uint8_t *m = g->mask + (size_t)y * w;
+        uint16_t *t = tmp + (size_t)y * w;
+        for (int x = 0; x < w; x++) {
+            int a = x > 1 ? x - 2 : 0, b = x > 0 ? x - 1 : 0;
+            int c = x + 1 < w ? x + 1 : w - 1, d = x + 2 < w ? x + 2 : w - 1;
+            t[x] = (uint16_t)(m[a] + 4 * m[b] + 6 * m[x] + 4 * m[c] + m[d]);
+        }
+    }
+    for (int x = 0; x < w; x++)
+        for (int y = 0; y < h; y++) {
+            int a = y > 1 ? y - 2 : 0, b = y > 0 ? y - 1 : 0;
+            int c = y + 1 < h ? y + 1 : h - 1, d = y + 2 < h ? y + 2 : h - 1;
+            unsigned v = tmp[(size_t)a * w + x] + 4u * tmp[(size_t)b * w + x] +
+                         6u * tmp[(size_t)y * w + x] + 4u * tmp[(size_t)c * w + x] +
+                         tmp[(size_t)d * w + x];
+            g->mask[(size_t)y * w + x] = (uint8_t)((v + 128u) >> 8);
+        }
+}
+
+/* the shadow mask of this frame, read back and blurred: 255 where the machine's shadow falls
+ * on the ground */
 static void draw_shadow_mask(bhl_gl *g, const bhl_scene *s)
 {
     glBindFramebuffer(GL_FRAMEBUFFER, g->fb_mask);
@@ -840,6 +868,7 @@ static void draw_shadow_mask(bhl_gl *g, const bhl_scene *s)
     if (g->pack_invert) glPixelStorei(GL_PACK_INVERT_MESA, 1);
     glReadPixels(0, 0, g->mw, g->mh, GL_RED, GL_UNSIGNED_BYTE, g->mask);
     glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    blur_mask(g);
     if (!g->pack_invert) {
         /* rows came bottom first */
         for (int y = 0; y < g->mh / 2; y++) {

@@ -44,9 +44,9 @@
 #define SHADOW_MIN_SIN_ELEVATION 0.17
 #define SHADOW_KEEP              0.55f
 /* padding of the screen rectangle around the projected bounds, pixels: anti-aliasing, rounding
- * and the soft edge of the shadow (a half-resolution mask sampled bilinearly reaches 3 pixels
- * past the shadow's outline) */
-#define RECT_PAD_PX 4
+ * and the soft edge of the shadow (a half-resolution mask, blurred over 5 texels and sampled
+ * bilinearly, reaches 7 pixels past the shadow's outline) */
+#define RECT_PAD_PX 8
 
 /* colours as sRGB triples: concrete-grey ground, darker grid, a pale sky gradient */
 static const double GROUND_SRGB[3] = {0.62, 0.61, 0.58};

@@ -179,9 +179,9 @@ static void test_move_one_body(void)
     int box[4];
     long n = diff_box(a, b, 480, 270, box);
     CHECK(n > 200);
-    /* 3 pixels of slack: anti-aliased edges and the shadow's soft edge */
-    CHECK(box[0] >= floor(lo[0]) - 3 && box[2] <= ceil(hi[0]) + 3);
-    CHECK(box[1] >= floor(lo[1]) - 3 && box[3] <= ceil(hi[1]) + 3);
+    /* 7 pixels of slack: anti-aliased edges and the shadow's soft edge */
+    CHECK(box[0] >= floor(lo[0]) - 7 && box[2] <= ceil(hi[0]) + 7);
+    CHECK(box[1] >= floor(lo[1]) - 7 && box[3] <= ceil(hi[1]) + 7);
     /* and back: the first frame again, byte for byte (nothing left over from the move) */
     synth_poses(&r.sm, 0.25, p);
     CHECK(rig_draw(&r, p, b) == BHL_OK);
