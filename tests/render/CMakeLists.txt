@@ -2,7 +2,8 @@
 # Files go to this build directory (RENDER_OUT); render_synth.c is a machine built in memory.
 # Sanitizer builds: lsan.supp silences leaks made inside Mesa's OSMesa only (see the file).
 function(render_test name)
-  bhl_test(${name} SOURCES ${name}.c render_synth.c ${ARGN} LABELS render)
+  cmake_parse_arguments(R "" "" "ARGS" ${ARGN})
+  bhl_test(${name} SOURCES ${name}.c render_synth.c LABELS render ARGS ${R_ARGS})
   target_compile_definitions(${name} PRIVATE RENDER_OUT="${CMAKE_CURRENT_BINARY_DIR}")
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   if(BHL_SANITIZE)
@@ -20,3 +21,7 @@ render_test(test_render_golden)
 render_test(test_render_video)
 render_test(test_render_block)
 set_tests_properties(test_render_block PROPERTIES LABELS "render;bad-input")
+# bhlsim render end to end (the command line, ffmpeg, SIGINT)
+render_test(test_render_cli ARGS $<TARGET_FILE:bhlsim>)
+set_tests_properties(test_render_cli PROPERTIES TIMEOUT 600)
+set_property(TEST test_render_cli APPEND PROPERTY LABELS app)
