@@ -11,7 +11,10 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <ctype.h>
+#include <float.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -84,6 +87,136 @@ static unsigned char *read_capped(const char *path, size_t max_bytes, size_t *le
     return buf;
 }
 
+/* ---------------------------------------------------------------- ASCII STL
+ * assimp 5.2's ASCII STL reader leaks every mesh it has begun when it throws on a malformed
+ * file ("Invalid number of vertices", a bad number, an early end), and it accepts facets of
+ * any vertex count.  An ASCII file is therefore read here, strictly,
+ *   solid NAME { facet normal x y z  outer loop  (vertex x y z) x3  endloop  endfacet }
+ *   endsolid NAME   (one or more solids)
+ * and handed to assimp as the equivalent binary STL, whose reader throws only before it
+ * allocates. */
+
+typedef struct stl_lex {
+    const char *p, *end;
+    int line;
+} stl_lex;
+
+/* the next whitespace-separated token (length 0 at the end of the file) */
+static size_t stl_token(stl_lex *lx, const char **tok)
+{
+    while (lx->p < lx->end && isspace((unsigned char)*lx->p)) {
+        if (*lx->p == '\n') lx->line++;
+        lx->p++;
+    }
+    *tok = lx->p;
+    while (lx->p < lx->end && !isspace((unsigned char)*lx->p)) lx->p++;
+    return (size_t)(lx->p - *tok);
+}
+
+static int stl_expect(stl_lex *lx, const char *word)
+{
+    const char *t;
+    size_t n = stl_token(lx, &t);
+    return n == strlen(word) && memcmp(t, word, n) == 0 ? 0 : -1;
+}
+
+/* three numbers that fit a float */
+static int stl_vec(stl_lex *lx, float out[3])
+{
+    for (int k = 0; k < 3; k++) {
+        const char *t;
+        char num[64], *end;
+        size_t n = stl_token(lx, &t);
+        if (n == 0 || n >= sizeof num) return -1;
+        memcpy(num, t, n);
+        num[n] = '\0';
+        double v = strtod(num, &end);
+        if (*end || !(fabs(v) <= FLT_MAX)) return -1;
+        out[k] = (float)v;
+    }
+    return 0;
+}
+
+static void stl_skip_line(stl_lex *lx)
+{
+    while (lx->p < lx->end && *lx->p != '\n') lx->p++;
+}
+
+/* binary STL ("a size of 84 + 50 n bytes for n facets", as assimp tells them apart) */
+static int stl_is_binary(const unsigned char *b, size_t len)
+{
+    if (len < 84) return 0;
+    uint32_t n = (uint32_t)b[80] | (uint32_t)b[81] << 8 | (uint32_t)b[82] << 16 |
+                 (uint32_t)b[83] << 24;
+    return 84 + 50 * (uint64_t)n == len;
+}
+
+/* an ASCII STL as binary STL; NULL with "FILE: line N: reason" in err */
+static unsigned char *stl_ascii_to_binary(const unsigned char *text, size_t len, size_t *out_len,
+                                          const char *path, char *err, size_t errlen)
+{
+    stl_lex lx = {(const char *)text, (const char *)text + len, 1};
+    size_t cap = 84 + 50 * 64, n = 0;
+    unsigned char *b = calloc(1, cap);
+    const char *what = NULL;
+    int solids = 0;
+    while (b && !what) {
+        const char *t;
+        size_t tn = stl_token(&lx, &t);
+        if (tn == 0 && solids > 0) break;
+        if (tn != 5 || memcmp(t, "solid", 5) != 0) {
+            what = "expected \"solid\"";
+            break;
+        }
+        stl_skip_line(&lx);
+        for (;;) {
+            tn = stl_token(&lx, &t);
+            if (tn == 8 && memcmp(t, "endsolid", 8) == 0) {
+                stl_skip_line(&lx);
+                solids++;
+                break;
+            }
+            float f[12];
+            if (tn != 5 || memcmp(t, "facet", 5) != 0) what = "expected \"facet\" or \"endsolid\"";
+            else if (stl_expect(&lx, "normal") || stl_vec(&lx, f)) what = "expected \"normal\" x y z";
+            else if (stl_expect(&lx, "outer") || stl_expect(&lx, "loop"))
+                what = "expected \"outer loop\"";
+            for (int c = 1; c < 4 && !what; c++)
+                if (stl_expect(&lx, "vertex") || stl_vec(&lx, f + 3 * c))
+                    what = "expected three \"vertex\" x y z per facet";
+            if (!what && (stl_expect(&lx, "endloop") || stl_expect(&lx, "endfacet")))
+                what = "expected \"endloop\" \"endfacet\" after three vertices";
+            if (what) break;
+            if (84 + 50 * (n + 1) > cap) {
+                unsigned char *nb = realloc(b, cap * 2);
+                if (!nb) {
+                    free(b);
+                    b = NULL;
+                    break;
+                }
+                b = nb;
+                cap *= 2;
+            }
+            unsigned char *rec = b + 84 + 50 * n++;
+            memcpy(rec, f, sizeof f);
+            rec[48] = rec[49] = 0;
+        }
+    }
+    if (!b) {
+        snprintf(err, errlen, "%s: out of memory", path);
+        return NULL;
+    }
+    if (what) {
+        snprintf(err, errlen, "%s: line %d: not a valid ASCII STL file (%s)", path, lx.line, what);
+        free(b);
+        return NULL;
+    }
+    memset(b, 0, 84);
+    for (int k = 0; k < 4; k++) b[80 + k] = (unsigned char)(n >> (8 * k));
+    *out_len = 84 + 50 * n;
+    return b;
+}
+
 bhl_mesh *bhl_mesh_load(const char *path, const bhl_mesh_limits *lim, const char *expected_sha256,
                         char *err, size_t errlen)
 {
@@ -103,6 +236,15 @@ bhl_mesh *bhl_mesh_load(const char *path, const bhl_mesh_limits *lim, const char
                  expected_sha256, sha);
         free(buf);
         return NULL;
+    }
+    /* ASCII: read here, strictly, and handed to assimp as binary (see above) */
+    size_t lead = 0;
+    while (lead < len && isspace(buf[lead])) lead++;
+    if (!stl_is_binary(buf, len) && len - lead >= 5 && memcmp(buf + lead, "solid", 5) == 0) {
+        unsigned char *bin = stl_ascii_to_binary(buf, len, &len, path, err, errlen);
+        free(buf);
+        if (!bin) return NULL;
+        buf = bin;
     }
 
     const struct aiScene *sc =
