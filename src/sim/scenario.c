@@ -219,6 +219,17 @@ static int load_inputs_csv(bhl_scenario *s, const char *path, char *err, size_t 
     return rc;
 }
 
+/* a file path from the scenario: control characters would end up in every message that
+ * names the file (a newline splits the one-line error) */
+static void check_path(bhl_jobj *o, const char *key, const char *path)
+{
+    for (const char *p = path; *p; p++)
+        if ((unsigned char)*p < 0x20 || *p == 0x7f) {
+            bhl_jobj_fail(o, key, "must not contain control characters");
+            return;
+        }
+}
+
 static void load_render(bhl_jobj *root, bhl_scenario_render *r)
 {
     r->width = 1280;
@@ -295,7 +306,8 @@ bhl_scenario *bhl_scenario_load(const char *path, char *err, size_t errlen)
     if (!bhl_jreader_root(r, &root)) {
         bhl_jobj_str(&root, "name", s->name, sizeof s->name);
         bhl_jobj_str_opt(&root, "description", s->description, sizeof s->description);
-        bhl_jobj_str(&root, "machine", machine, sizeof machine);
+        if (!bhl_jobj_str(&root, "machine", machine, sizeof machine))
+            check_path(&root, "machine", machine);
         bhl_jobj_num(&root, "duration_s", BHL_POSITIVE(BHL_SCENARIO_MAX_DURATION), &s->duration);
         s->step = 1e-3;
         bhl_jobj_num_opt(&root, "step_s", BHL_RANGE(1e-5, 0.01), &s->step);
@@ -320,7 +332,8 @@ bhl_scenario *bhl_scenario_load(const char *path, char *err, size_t errlen)
             load_series(&sub, "bucket_spool_mm", MM, BHL_RANGE(-100, 100), &s->spool_bucket);
             bhl_jobj_end(&sub);
         }
-        if (has_csv) bhl_jobj_str(&root, "inputs_csv", csv, sizeof csv);
+        if (has_csv && !bhl_jobj_str(&root, "inputs_csv", csv, sizeof csv))
+            check_path(&root, "inputs_csv", csv);
         s->sample_hz = 100;
         if (bhl_jobj_has(&root, "output") && !bhl_jobj_object(&root, "output", &sub)) {
             bhl_jobj_num_opt(&sub, "sample_hz", BHL_RANGE(0.1, 100000), &s->sample_hz);
