@@ -112,7 +112,8 @@ typedef struct bhl_render_opts {
     bhl_mesh_limits mesh_limits;
 } bhl_render_opts;
 
-/* defaults: 1280 x 720, MSAA 4, HUD on, three-quarter view, PNG level 1 (see the docs) */
+/* defaults: 1280 x 720, MSAA 4, HUD on, three-quarter view, PNG level 1, 3 queued frames, 1
+ * writer (see the docs) */
 bhl_render_opts bhl_render_default_opts(void);
 bhl_view bhl_default_view(void);
 bhl_png_opts bhl_png_default_opts(void);

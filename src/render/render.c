@@ -30,7 +30,7 @@
 #define DEFAULT_HEIGHT  720
 #define DEFAULT_AA      BHL_AA_MSAA
 #define DEFAULT_SAMPLES 4
-#define DEFAULT_QUEUE   4
+#define DEFAULT_QUEUE   3
 #define DEFAULT_WORKERS 1
 /* glibc malloc: allocations below this come from the heap, not from fresh mappings, and the
  * heap is not trimmed below this (llvmpipe allocates and frees its tile bins every frame) */
