@@ -53,6 +53,14 @@ static double median(double *v, int n)
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+/* CPU time of this thread, s (encoding runs on one thread: robust to a busy machine) */
+static double thread_cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 /* CPU time of the whole process (every thread), s */
 static double cpu_now(void)
 {
@@ -283,8 +291,8 @@ static int bench_png_table(const bench_cfg *c)
     if (render_one(c, c->ro, &px)) return 1;
     bhl_frame f = {px, c->ro.width, c->ro.height, 4 * c->ro.width, 4, 0};
     static const int levels[] = {0, 1, 2, 3, 6, 9};
-    printf("%d x %d frame with HUD, RGB PNG; median of %d encodes, ms / KB\n", f.width, f.height,
-           c->runs);
+    printf("%d x %d frame with HUD, RGB PNG; median of %d encodes, CPU ms / KB\n", f.width,
+           f.height, c->runs);
     printf("%-9s %-6s", "strategy", "level");
     for (int fi = 0; fi <= BHL_PNG_FILTER_ALL; fi++) printf(" %16s", FILTER_NAMES[fi]);
     printf("\n");
@@ -300,12 +308,12 @@ static int bench_png_table(const bench_cfg *c)
                 bhl_png_opts o = {levels[li], fi, s};
                 double t[MAX_RUNS];
                 for (int k = 0; k < c->runs; k++) {
-                    double t0 = bhl_now();
+                    double t0 = thread_cpu_now();
                     if (bhl_png_encode(&f, &o, &b, err, sizeof err)) {
                         fprintf(stderr, "bench_render: %s\n", err);
                         return 1;
                     }
-                    t[k] = bhl_now() - t0;
+                    t[k] = thread_cpu_now() - t0;
                 }
                 printf("   %6.2f / %5.0f", 1e3 * median(t, c->runs), b.len / 1024.0);
             }

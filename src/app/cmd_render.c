@@ -480,6 +480,16 @@ static bhl_model *recording_machine(const char *dir, char *err, size_t errlen)
     }
     bhl_jreader_close(r);
     bhl_model *m = bhl_model_load(machine, err, errlen);
+    if (!m && machine[0] != '/') {
+        /* a relative path of another working directory: the bundled machine, if it is the
+         * same file */
+        char err2[BHL_ERRLEN];
+        m = bhl_model_load(app_default_machine(), err2, sizeof err2);
+        if (m && strcmp(m->sha256, sha) != 0) {
+            bhl_model_free(m);
+            m = NULL;
+        }
+    }
     if (!m) return NULL;
     if (strcmp(m->sha256, sha) != 0) {
         snprintf(err, errlen,
