@@ -47,6 +47,13 @@
 #define SHADOW_MASK_DIVISOR 2
 /* a mesh counts as dipping below the ground this far under it, m */
 #define DIP_TOLERANCE 1e-3
+/* exposure in front of the tone curve (the GLSL literal and its C twin) */
+#define EXPOSURE_GLSL "0.8"
+#define EXPOSURE      0.8
+/* grid lines: a major line is this many times as wide as a minor one; lines fade out as they
+ * crowd: fully drawn up to 4 pixels apart, gone at 1.33 (fw = grid units per pixel) */
+#define GRID_MAJOR_WIDTH_GLSL "1.6"
+#define GRID_CROWD_GLSL       "1.5 - 2.0 * max(fw.x, fw.y)"
 /* GL_MESA_pack_invert (not in every glext.h) */
 #ifndef GL_PACK_INVERT_MESA
 #define GL_PACK_INVERT_MESA 0x8758
@@ -124,7 +131,7 @@ struct bhl_gl {
  * channel was the dearest instruction of every pixel on llvmpipe) */
 #define TONE_GLSL                                                                                  \
     "vec3 tone(vec3 x) {\n"                                                                        \
-    "    x = max(x, vec3(0.0)) * 0.8;\n"                                                           \
+    "    x = max(x, vec3(0.0)) * " EXPOSURE_GLSL ";\n"                                             \
     "    return clamp((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0);\n"      \
     "}\n"                                                                                          \
     "vec3 srgb(vec3 c) {\n"                                                                        \
@@ -203,12 +210,13 @@ static const char *GROUND_FS =
     "void main() {\n"
     "    vec2 p = v_pos.xz / u_spacing;\n"
     "    vec2 fw = max(fwidth(p), vec2(1e-6));\n"
-    "    float crowd = clamp(1.5 - 2.0 * max(fw.x, fw.y), 0.0, 1.0);\n"
+    "    float crowd = clamp(" GRID_CROWD_GLSL ", 0.0, 1.0);\n"
     "    vec2 d = abs(fract(p - 0.5) - 0.5) / fw;\n"
     "    float minor = clamp(0.5 * u_line_px + 0.5 - min(d.x, d.y), 0.0, 1.0);\n"
     "    vec2 q = p / u_major_every, fq = fw / u_major_every;\n"
     "    vec2 dq = abs(fract(q - 0.5) - 0.5) / fq;\n"
-    "    float major = clamp(0.8 * u_line_px + 0.5 - min(dq.x, dq.y), 0.0, 1.0);\n"
+    "    float major = clamp(0.5 * " GRID_MAJOR_WIDTH_GLSL
+    " * u_line_px + 0.5 - min(dq.x, dq.y), 0.0, 1.0);\n"
     "    float fade = crowd * (1.0 - smoothstep(u_fade.x, u_fade.y, length(v_pos.xz - "
     "u_center)));\n"
     "    vec3 col = mix(u_color, u_minor, minor * fade);\n"
@@ -886,7 +894,7 @@ static void draw_shadow_mask(bhl_gl *g, const bhl_scene *s)
 /* the shaders' tone curve and exact sRGB encoding, for colours shaded once per frame */
 static double tone1(double x)
 {
-    x = (x > 0 ? x : 0) * 0.8;
+    x = (x > 0 ? x : 0) * EXPOSURE;
     double y = (x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14);
     return y < 0 ? 0 : y > 1 ? 1 : y;
 }
