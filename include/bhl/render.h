@@ -48,7 +48,7 @@ typedef enum bhl_png_strategy {
     BHL_PNG_STRATEGY_DEFAULT = 0,
     BHL_PNG_STRATEGY_FILTERED = 1,
     BHL_PNG_STRATEGY_RLE = 2,
-    BHL_PNG_STRATEGY_HUFFMAN = 3, /* no string matching: fastest, largest */
+    BHL_PNG_STRATEGY_HUFFMAN = 3, /* no string matching (not faster than level 1 on frames) */
 } bhl_png_strategy;
 
 typedef struct bhl_png_opts {

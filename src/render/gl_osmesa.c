@@ -20,7 +20,8 @@
  *    own rectangle (without its shadow) goes through the multisampled tiles;
  *  - the pixels come back with glReadPixels, top row first (GL_MESA_pack_invert); OSMesa's own
  *    colour buffer (a 16 x 16 dummy) is never drawn, so glFinish never copies it;
- *  - the mesh lighting runs per vertex (see MESH_VS).
+ *  - the mesh lighting runs per vertex (see MESH_VS);
+ *  - a frame in which nothing moved (a machine at rest) is the last frame again.
  * Tiles bound the memory (a 512 x 512 MSAA tile is 8 MiB whatever the frame size); the output
  * does not depend on the rectangle or the tiles (tested against drawing every tile).
  */
@@ -45,6 +46,10 @@
 #define DUMMY_SIDE 16
 /* the shadow mask's resolution: 1/this of the output's per axis (sampled bilinearly) */
 #define SHADOW_MASK_DIVISOR 2
+/* a frame whose instances all moved less than this since the last one drawn (every entry of
+ * every model matrix: metres and cosines) is the last one again, not drawn anew (a machine at
+ * rest: 1 nm is 1e-7 pixels at the camera's distances) */
+#define STILL_TOLERANCE 1e-9
 /* a mesh counts as dipping below the ground this far under it, m */
 #define DIP_TOLERANCE 1e-3
 /* exposure in front of the tone curve (the GLSL literal and its C twin) */
@@ -117,6 +122,11 @@ struct bhl_gl {
      * its bilinear weights along x (index of the left texel, weight of the right one /256) */
     uint8_t *bg;
     uint8_t *tile_px;
+    /* the last frame drawn (before the HUD) inside its rectangle, and its scene */
+    bhl_scene *last_scene;
+    uint8_t *last_px;
+    size_t last_cap;
+    int last_rect[4], last_valid, last_full;
     uint8_t *mask;
     int *mask_x0;
     uint16_t *mask_wx;
@@ -721,6 +731,8 @@ void bhl_gl_destroy(bhl_gl *g)
     if (g->ctx) OSMesaDestroyContext(g->ctx);
     free(g->bg);
     free(g->tile_px);
+    free(g->last_scene);
+    free(g->last_px);
     free(g->mask);
     free(g->mask_x0);
     free(g->mask_wx);
@@ -1199,6 +1211,63 @@ static int below_ground(const bhl_scene *s)
     return 0;
 }
 
+/* is this scene the last frame's, but for instance motion below STILL_TOLERANCE */
+static int same_as_last(const bhl_gl *g, const bhl_scene *s)
+{
+    const bhl_scene *p = g->last_scene;
+    if (!g->last_valid || !p || g->last_full != g->full_frame || p->n_inst != s->n_inst) return 0;
+    if (memcmp(p->materials, s->materials, sizeof s->materials) ||
+        p->n_materials != s->n_materials || memcmp(&p->key, &s->key, sizeof s->key) ||
+        memcmp(&p->fill, &s->fill, sizeof s->fill) ||
+        memcmp(p->ambient_sky, s->ambient_sky, sizeof s->ambient_sky) ||
+        memcmp(p->ambient_ground, s->ambient_ground, sizeof s->ambient_ground) ||
+        memcmp(&p->shadow, &s->shadow, sizeof s->shadow) ||
+        memcmp(p->viewproj, s->viewproj, sizeof s->viewproj) ||
+        memcmp(p->has_bounds, s->has_bounds, sizeof s->has_bounds) ||
+        memcmp(p->bounds_min, s->bounds_min, sizeof s->bounds_min) ||
+        memcmp(p->bounds_max, s->bounds_max, sizeof s->bounds_max))
+        return 0;
+    for (int i = 0; i < s->n_inst; i++) {
+        const bhl_instance *a = &p->inst[i], *b = &s->inst[i];
+        if (a->mesh != b->mesh || a->material != b->material || a->reflected != b->reflected)
+            return 0;
+        for (int k = 0; k < 16; k++)
+            if (fabs(a->model[k] - b->model[k]) > STILL_TOLERANCE) return 0;
+    }
+    return 1;
+}
+
+/* keep r of the finished frame (and its scene) for the next one */
+static void keep_last(bhl_gl *g, const bhl_scene *s, const int r[4], const uint8_t *rgba)
+{
+    g->last_valid = 0;
+    if (!g->last_scene && !(g->last_scene = malloc(sizeof *g->last_scene))) return;
+    size_t w = (size_t)(r[2] - r[0]), h = (size_t)(r[3] - r[1]), need = w * h * 4;
+    if (need > g->last_cap) {
+        uint8_t *p = realloc(g->last_px, need);
+        if (!p) return;
+        g->last_px = p;
+        g->last_cap = need;
+    }
+    for (size_t y = 0; y < h; y++)
+        memcpy(g->last_px + y * w * 4,
+               rgba + ((size_t)(g->height - r[3]) + y) * g->width * 4 + (size_t)r[0] * 4, w * 4);
+    memcpy(g->last_scene, s, sizeof *s);
+    memcpy(g->last_rect, r, sizeof g->last_rect);
+    g->last_full = g->full_frame;
+    g->last_valid = 1;
+}
+
+/* the kept frame into rgba (which holds the background) */
+static void put_last(const bhl_gl *g, uint8_t *rgba)
+{
+    const int *r = g->last_rect;
+    size_t w = (size_t)(r[2] - r[0]), h = (size_t)(r[3] - r[1]);
+    for (size_t y = 0; y < h; y++)
+        memcpy(rgba + ((size_t)(g->height - r[3]) + y) * g->width * 4 + (size_t)r[0] * 4,
+               g->last_px + y * w * 4, w * 4);
+}
+
 int bhl_gl_draw(bhl_gl *g, const bhl_scene *s, uint8_t *rgba, char *err, size_t errlen)
 {
     if (s->width != g->width || s->height != g->height) {
@@ -1217,8 +1286,14 @@ int bhl_gl_draw(bhl_gl *g, const bhl_scene *s, uint8_t *rgba, char *err, size_t 
         draw_background(g, s);
         g->bg_for = key;
         g->bg_valid = 1;
+        g->last_valid = 0;
     }
     memcpy(rgba, g->bg, (size_t)g->width * g->height * 4);
+    /* a machine at rest: the last frame again */
+    if (same_as_last(g, s)) {
+        put_last(g, rgba);
+        return BHL_OK;
+    }
 
     /* where each instance falls this frame; the rectangles that hold them all, and them with
      * their shadows */
@@ -1270,8 +1345,19 @@ int bhl_gl_draw(bhl_gl *g, const bhl_scene *s, uint8_t *rgba, char *err, size_t 
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     GLenum e = glGetError();
     if (e != GL_NO_ERROR) {
+        g->last_valid = 0;
         snprintf(err, errlen, "GL: error 0x%x while drawing", (unsigned)e);
         return BHL_EINVAL;
     }
+    /* everything this frame changed lies in the union of the two rectangles */
+    int changed[4];
+    if (rect_empty(rs))
+        memcpy(changed, r, sizeof changed);
+    else if (rect_empty(r))
+        memcpy(changed, rs, sizeof changed);
+    else
+        for (int k = 0; k < 4; k++)
+            changed[k] = k < 2 ? (r[k] < rs[k] ? r[k] : rs[k]) : (r[k] > rs[k] ? r[k] : rs[k]);
+    keep_last(g, s, changed, rgba);
     return BHL_OK;
 }

@@ -182,6 +182,13 @@ static void test_move_one_body(void)
     /* 7 pixels of slack: anti-aliased edges and the shadow's soft edge */
     CHECK(box[0] >= floor(lo[0]) - 7 && box[2] <= ceil(hi[0]) + 7);
     CHECK(box[1] >= floor(lo[1]) - 7 && box[3] <= ceil(hi[1]) + 7);
+    /* at rest (every pose moved by less than a nanometre): the frame is the last one again,
+     * byte for byte */
+    uint8_t *c = malloc((size_t)480 * 270 * 4);
+    for (int b2 = 0; b2 < SYN_N_BODIES; b2++) p[b2].x += 1e-12;
+    CHECK(rig_draw(&r, p, c) == BHL_OK);
+    CHECK(memcmp(b, c, (size_t)480 * 270 * 4) == 0);
+    free(c);
     /* and back: the first frame again, byte for byte (nothing left over from the move) */
     synth_poses(&r.sm, 0.25, p);
     CHECK(rig_draw(&r, p, b) == BHL_OK);
