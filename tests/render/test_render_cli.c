@@ -174,7 +174,8 @@ int main(int argc, char **argv)
     kill(pid, SIGINT);
     CHECK(wait_exit(pid) == 130);
     stderr_text(msg, sizeof msg);
-    CHECK(strstr(msg, "bhlsim render: interrupted; nothing written") != NULL);
+    CHECK(strstr(msg, "bhlsim render: interrupted at t = ") != NULL);
+    CHECK(strstr(msg, "; nothing written") != NULL);
     CHECK(!exists(OUT "/r4"));
     CHECK(count(OUT, "r4.") == 0);
 
