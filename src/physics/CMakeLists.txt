@@ -1,3 +1,3 @@
 # src/physics: sources of the bhl library
-target_sources(bhl PRIVATE kin.c massprops.c)
 target_sources(bhl PRIVATE mech.c)
+target_sources(bhl PRIVATE kin.c massprops.c)

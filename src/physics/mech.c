@@ -2,10 +2,17 @@
  *
  * Formulation (docs/mechanism-ode.md has the derivations and the measurements):
  *  - one ODE body per model body, its origin at the COG (the bucket's at the bucket + payload
- *    COG), rotated to the body frame; z is the lateral axis, every hinge axis is +z, so the
- *    in-plane joint rows keep the motion planar (the out-of-plane rows are redundant and
- *    carry nothing);
- *  - revolutes are hinges; each cylinder is a slider (rod, bore) along its pin-to-pin axis,
+ *    COG), rotated to the body frame; z is the lateral axis.  The motion is planar by exact
+ *    arithmetic: every body starts in the plane z = 0 at rest out of it, every joint row,
+ *    force and torque lies in the plane (their out-of-plane components are products with
+ *    exact zeros) and ODE gets the inertia without its out-of-plane products (Ixz, Iyz act
+ *    only on out-of-plane reactions, which no output reports);
+ *  - a revolute is two distance rows (dJointCreateDBall, one row each): the pin on one body
+ *    kept at 1 m from two points of the other body, 1 m from the pin along perpendicular
+ *    directions.  Together they are the pin's two in-plane rows, nothing else, so no row of
+ *    the closed loops is redundant (a hinge's three out-of-plane rows would be) and the HMK
+ *    102B's LCP has 38 rows (24 distance, 2 x 5 slider, 2 x 2 friction) instead of 74;
+ *  - each cylinder is a slider (rod, bore) along its pin-to-pin axis,
  *    with the end stops as the slider's limits (stop ERP/CFM from the stop stiffness and
  *    damping, eq. 2.21 integrated implicitly) and a linear motor (rod, bore) on the same axis
  *    that carries the friction of eq. 3.1 implicitly: a velocity row bounded by the
@@ -34,12 +41,13 @@
 #endif
 
 /* numerical settings (not machine parameters) */
-/* global constraint force mixing.  Soft CFM makes pin loads wrong (field notes); measured
- * on the synthetic loader (tests/physics/test_mech_statics.c), the pin-load error against
- * the free-body solution is proportional to CFM / h: 1e-8 -> 1 %, ODE's default 1e-10 ->
- * 1e-4, 1e-12 -> 1e-6 of the largest load; the redundant out-of-plane rows of the planar
- * linkage still keep a regularisation of CFM / h = 1e-9 of a unit row */
-#define MECH_WORLD_CFM 1e-12
+/* global constraint force mixing (also the distance rows').  Soft CFM makes pin loads wrong
+ * (field notes); measured on the synthetic loader (tests/physics/test_mech_statics.c), the
+ * pin-load error against the free-body solution is proportional to CFM / h: 1e-8 -> 1 %,
+ * ODE's default 1e-10 -> 1e-4, 1e-12 -> 1e-6, 1e-14 -> 1e-8 of the largest load (CFM 0:
+ * 1e-8 too, the floor of the step's own drift).  No row is redundant (the revolutes are
+ * distance rows), so nothing needs more regularisation than this */
+#define MECH_WORLD_CFM 1e-14
 /* global error reduction of the joint rows.  The joints drift O((omega h)^2) per step and the
  * remaining pin gap is that over ERP: measured on the real linkage over 10 s with stop impacts
  * (tests/physics/test_mech_hmk.c) 1.2e-5 m at ODE's default 0.2, 5.0e-6 m at 0.5, 3.2e-6 m at
@@ -65,6 +73,10 @@
 /* a state beyond this (m, m/s, rad/s) has diverged: it is refused as non-finite before ODE's
  * arithmetic overflows (ODE asserts on a non-finite quaternion) */
 #define MECH_DIVERGED 1e30
+/* a revolute's distance rows reach from the pin on one body to two points of the other body
+ * this far from the pin, along perpendicular directions (the rows' Jacobians do not depend on
+ * it: the force on the far point acts along the line through the pin), m */
+#define MECH_PIN_ARM 1.0
 /* state layout: per body position (3), quaternion (4), linear (3) and angular (3) velocity */
 #define MECH_BODY_STATE 13
 /* header of the state: step count */
@@ -158,8 +170,10 @@ struct bhl_mech {
     double inertia[BHL_MAX_BODIES][9];   /* about the ODE body origin, body frame, kg m^2 */
     double angle0[BHL_MAX_BODIES];       /* body angle at creation, rad */
     double q_in[BHL_MAX_BODIES][4];      /* quaternion last handed to dBodySetQuaternion */
-    dJointID joint[BHL_MAX_JOINTS];      /* hinge or slider per model joint */
+    dJointID joint[BHL_MAX_JOINTS];      /* slider per prismatic joint (NULL for revolutes) */
     dJointFeedback fb[BHL_MAX_JOINTS];
+    dJointID pin_row[BHL_MAX_JOINTS][2]; /* a revolute's two distance rows (x, y at creation) */
+    dJointFeedback fb_row[BHL_MAX_JOINTS][2];
     int reversed[BHL_MAX_JOINTS]; /* ODE node 0 is model body[1] */
     mech_cyl cyl[2];              /* 0 lift, 1 bucket */
     double h_last;                /* length of the last (sub)step, s */
@@ -545,8 +559,12 @@ static void build_bodies(bhl_mech *mc, const bhl_pose *pose)
 
         dBodyID b = dBodyCreate(mc->world);
         mc->body[i] = b;
+        /* ODE's tensor without Ixz, Iyz: with the rotation about z they only ask for
+         * out-of-plane reaction moments (the in-plane equations see m and Izz alone), and the
+         * distance rows have none to give (the xy block and Izz of a positive-definite tensor
+         * stay positive definite) */
         dMass dm;
-        dMassSetParameters(&dm, mass, 0, 0, 0, t[0], t[4], t[8], t[1], t[2], t[5]);
+        dMassSetParameters(&dm, mass, 0, 0, 0, t[0], t[4], t[8], t[1], 0, 0);
         dBodySetMass(b, &dm);
         /* rotation about z by the body angle; origin at the (combined) COG */
         double c = cos(pose[i].angle), s = sin(pose[i].angle);
@@ -641,28 +659,33 @@ static void build(void *arg)
     dWorldSetAutoDisableFlag(mc->world, 0);
     build_bodies(mc, bc->pose);
 
-    /* revolutes: hinges about +z at the pin; a chassis joint is attached (body, world) */
+    /* revolutes: two distance rows each, from the pin on ODE node 0 to the points 1 m from the
+     * pin along x and y on node 1 (fixed in node 1); a chassis joint is attached (body, world) */
     for (int j = 0; j < mc->nj; j++) {
         const bhl_joint *jt = &me->joints[j];
         if (jt->type != BHL_REVOLUTE) continue;
         int a = jt->body[0], b = jt->body[1];
         double w[3];
         pin_at(mc->m, bc->pose, j, a >= 0 ? a : b, w);
-        dJointID h = dJointCreateHinge(mc->world, 0);
-        if (a < 0) {
-            dJointAttach(h, mc->body[b], 0);
-            mc->reversed[j] = 1;
-        } else {
-            dJointAttach(h, mc->body[a], b >= 0 ? mc->body[b] : 0);
+        dBodyID n0 = a >= 0 ? mc->body[a] : mc->body[b];
+        dBodyID n1 = a >= 0 && b >= 0 ? mc->body[b] : 0;
+        mc->reversed[j] = a < 0;
+        for (int k = 0; k < 2; k++) {
+            dJointID r = dJointCreateDBall(mc->world, 0);
+            dJointAttach(r, n0, n1);
+            dJointSetDBallAnchor1(r, w[0], w[1], w[2]);
+            dJointSetDBallAnchor2(r, w[0] + (k == 0 ? MECH_PIN_ARM : 0),
+                                  w[1] + (k == 1 ? MECH_PIN_ARM : 0), w[2]);
+            dJointSetDBallDistance(r, MECH_PIN_ARM);
+            dJointSetFeedback(r, &mc->fb_row[j][k]);
+            mc->pin_row[j][k] = r;
         }
-        dJointSetHingeAnchor(h, w[0], w[1], w[2]);
-        dJointSetHingeAxis(h, 0, 0, 1);
-        mc->joint[j] = h;
     }
     if (build_cylinder(mc, 0, bc->pose, bc->lift_ext, bc->err, bc->errlen) ||
         build_cylinder(mc, 1, bc->pose, bc->bucket_ext, bc->err, bc->errlen))
         return;
-    for (int j = 0; j < mc->nj; j++) dJointSetFeedback(mc->joint[j], &mc->fb[j]);
+    for (int j = 0; j < mc->nj; j++)
+        if (mc->joint[j]) dJointSetFeedback(mc->joint[j], &mc->fb[j]);
     set_step_rows(mc, mc->h);
     bc->ok = 1;
 }
@@ -824,9 +847,12 @@ static void add_loads(bhl_mech *mc, const double axis[2][3], double w)
         const dJointFeedback *f = &mc->fb[j];
         double fx, fy;
         if (me->joints[j].type == BHL_REVOLUTE) {
-            /* f1 is on ODE node 0: model body[0], or the body of a (chassis, body) joint */
-            fx = mc->reversed[j] ? -f->f1[0] : f->f1[0];
-            fy = mc->reversed[j] ? -f->f1[1] : f->f1[1];
+            /* both distance rows' f1, on ODE node 0: model body[0], or the body of a
+             * (chassis, body) joint */
+            const dJointFeedback *r0 = &mc->fb_row[j][0], *r1 = &mc->fb_row[j][1];
+            fx = r0->f1[0] + r1->f1[0];
+            fy = r0->f1[1] + r1->f1[1];
+            if (mc->reversed[j]) fx = -fx, fy = -fy;
         } else {
             /* cylinder: slider (transverse + stop) and friction motor, on rod or bore */
             const mech_cyl *cy = j == me->lift.slider_joint ? &mc->cyl[0] : &mc->cyl[1];
@@ -899,8 +925,15 @@ static void set_friction(bhl_mech *mc, const mech_cyl *cy, double v, const doubl
  * eq. 2.21 for hs: ERP = hs K / (hs K + D), CFM = 1 / (hs K + D) */
 static void set_step_rows(bhl_mech *mc, double hs)
 {
-    dWorldSetERP(mc->world, 1 - pow(1 - MECH_WORLD_ERP, hs / mc->h));
-    dWorldSetCFM(mc->world, MECH_WORLD_CFM * (hs / mc->h));
+    double erp = 1 - pow(1 - MECH_WORLD_ERP, hs / mc->h), cfm = MECH_WORLD_CFM * (hs / mc->h);
+    dWorldSetERP(mc->world, erp);
+    dWorldSetCFM(mc->world, cfm);
+    /* the distance rows keep their own ERP and CFM */
+    for (int j = 0; j < mc->nj; j++)
+        for (int k = 0; k < 2 && mc->pin_row[j][k]; k++) {
+            dJointSetDBallParam(mc->pin_row[j][k], dParamERP, erp);
+            dJointSetDBallParam(mc->pin_row[j][k], dParamCFM, cfm);
+        }
     for (int k = 0; k < 2; k++) {
         const mech_cyl *cy = &mc->cyl[k];
         if (!cy->present || !mc->opts.stops) continue;
@@ -1115,7 +1148,9 @@ bhl_mech *bhl_mech_create(const bhl_model *m, double lift_ext, double bucket_ext
     bhl_mech_get_state(mc, mc->init);
     warm_ctx wc = {mc, 0};
     if (guarded(warm_up, &wc) || !wc.ok) {
-        snprintf(err, errlen, "mechanism: ODE failed its first step: %s", ode_last);
+        /* dWorldStep fails without a message only when it cannot allocate */
+        snprintf(err, errlen, "mechanism: ODE failed its first step: %s",
+                 ode_last[0] ? ode_last : "out of memory");
         mc->broken = 1;
         bhl_mech_destroy(mc);
         return NULL;

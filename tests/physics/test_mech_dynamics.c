@@ -7,7 +7,8 @@
  *    the linkage along the one-dimensional path of the kinematics (every body's pose equals
  *    the closed-form position at the current extensions);
  *  - loop closure: the two bodies' copies of every pin stay together (< 0.1 mm) over 10 s of
- *    forced motion with friction and stops. */
+ *    forced motion with friction and stops, and the motion stays exactly planar (z, v_z, the
+ *    quaternion's x and y, omega_x, omega_y exactly 0; the boom has a non-zero Ixz). */
 #include "bhl/bhl.h"
 #include "bhl/mech.h"
 #include "check.h"
@@ -164,7 +165,8 @@ static void test_loop_closure(void)
         return;
     }
     const bhl_mech_output *out = bhl_mech_out(mc);
-    double gap = 0, xmin[2] = {1, 1}, xmax[2] = {0, 0};
+    double gap = 0, xmin[2] = {1, 1}, xmax[2] = {0, 0}, plane = 0;
+    double *s = calloc((size_t)bhl_mech_state_size(mc), sizeof *s);
     int contact = 0;
     for (long n = 0; n < 10000; n++) {
         double t = n * 1e-3;
@@ -175,15 +177,24 @@ static void test_loop_closure(void)
                              .p_bucket = {50e5, 20e5}};
         CHECK(bhl_mech_step(mc, &in) == BHL_OK);
         gap = fmax(gap, pin_gap(m, out->body));
+        /* out of plane: z, the quaternion's x and y, v_z, omega_x, omega_y */
+        bhl_mech_get_state(mc, s);
+        for (int i = 0; i < m->mech.n_bodies; i++) {
+            const double *b = s + 1 + 13 * i;
+            plane = fmax(plane, fabs(b[2]) + fabs(b[4]) + fabs(b[5]) + fabs(b[9]) +
+                                    fabs(b[10]) + fabs(b[11]));
+        }
         xmin[0] = fmin(xmin[0], out->x_lift), xmax[0] = fmax(xmax[0], out->x_lift);
         xmin[1] = fmin(xmin[1], out->x_bucket), xmax[1] = fmax(xmax[1], out->x_bucket);
         contact |= out->stop_contact;
     }
     fprintf(stderr,
             "loop closure: worst pin separation %.2e m over 10 s (lift %.3f..%.3f m, bucket "
-            "%.3f..%.3f m, stop contacts 0x%x)\n",
-            gap, xmin[0], xmax[0], xmin[1], xmax[1], contact);
+            "%.3f..%.3f m, stop contacts 0x%x); out of plane %.1e\n",
+            gap, xmin[0], xmax[0], xmin[1], xmax[1], contact, plane);
     CHECK(gap < 1e-4);
+    CHECK(plane == 0);
+    free(s);
     bhl_mech_destroy(mc);
     free(m);
 }

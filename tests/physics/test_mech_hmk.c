@@ -10,7 +10,10 @@
  *    equals d(PE + KE) within 1 %, converging with h;
  *  - two degrees of freedom: the bucket cylinder locked, the lift cylinder moves the linkage
  *    along the path bhl_kin_solve gives at the current extensions;
- *  - loop closure: every pin's two copies stay within 0.1 mm over 10 s of forced motion;
+ *  - loop closure: every pin's two copies stay within 0.1 mm over 10 s of forced motion, with
+ *    and without contact sub-steps, and the motion stays exactly planar (z, v_z, the
+ *    quaternion's x and y, omega_x, omega_y of every body exactly 0: nothing constrains them,
+ *    the revolutes are in-plane distance rows);
  *  - end stops: the lift cylinder pushed into its top stop settles at F / K with the stop
  *    force of eq. 2.21; the bucket COG with payload is bhl_kin_bucket_cog's;
  *  - checkpoint: stopped and resumed mid-run, the continuation is byte-identical. */
@@ -253,11 +256,28 @@ static void test_path(void)
 
 /* ---------------------------------------------------------------- loop closure */
 
-static void test_loop_closure(void)
+/* largest out-of-plane coordinate or velocity of any body in the state: z, the quaternion's
+ * x and y, v_z, omega_x, omega_y */
+static double out_of_plane(const bhl_mech *mc, double *s)
 {
-    bhl_mech *mc = make(0.2, 0.3, 1000, 1e-3, NULL);
+    bhl_mech_get_state(mc, s);
+    double w = 0;
+    for (int i = 0; i < NB; i++) {
+        const double *b = s + 1 + 13 * i;
+        w = fmax(w, fmax(fabs(b[2]), fmax(fabs(b[4]), fabs(b[5]))));
+        w = fmax(w, fmax(fabs(b[9]), fmax(fabs(b[10]), fabs(b[11]))));
+    }
+    return w;
+}
+
+static void loop_closure(int substeps)
+{
+    bhl_mech_opts o = bhl_mech_default_opts();
+    o.contact_substeps = substeps;
+    bhl_mech *mc = make(0.2, 0.3, 1000, 1e-3, &o);
     if (!mc) return;
     const bhl_mech_output *out = bhl_mech_out(mc);
+    double *s = calloc((size_t)bhl_mech_state_size(mc), sizeof *s), plane = 0;
     bhl_pose p[BHL_MAX_BODIES];
     memcpy(p, out->body, sizeof(bhl_pose) * (size_t)NB);
     double f[2], gap = 0, lo[2] = {1, 1}, hi[2] = {0, 0};
@@ -272,17 +292,27 @@ static void test_loop_closure(void)
                              .p_bucket = {40e5, 20e5}};
         CHECK(bhl_mech_step(mc, &in) == BHL_OK);
         gap = fmax(gap, pin_gap(out->body));
+        plane = fmax(plane, out_of_plane(mc, s));
         lo[0] = fmin(lo[0], out->x_lift), hi[0] = fmax(hi[0], out->x_lift);
         lo[1] = fmin(lo[1], out->x_bucket), hi[1] = fmax(hi[1], out->x_bucket);
         contact |= out->stop_contact;
     }
     fprintf(stderr,
-            "loop closure: worst pin separation %.2e m over 10 s (lift %.3f..%.3f m, bucket "
-            "%.3f..%.3f m, stop contacts 0x%x)\n",
-            gap, lo[0], hi[0], lo[1], hi[1], contact);
+            "loop closure, contact sub-steps %d: worst pin separation %.2e m over 10 s (lift "
+            "%.3f..%.3f m, bucket %.3f..%.3f m, stop contacts 0x%x); out of plane %.1e\n",
+            substeps, gap, lo[0], hi[0], lo[1], hi[1], contact, plane);
     CHECK(gap < 1e-4);
     CHECK(hi[0] - lo[0] > 0.2 && hi[1] - lo[1] > 0.2);
+    CHECK(contact == 3);
+    CHECK(plane == 0);
+    free(s);
     bhl_mech_destroy(mc);
+}
+
+static void test_loop_closure(void)
+{
+    loop_closure(1);
+    loop_closure(16); /* the co-simulation's default */
 }
 
 /* ---------------------------------------------------------------- stops and bucket COG */
