@@ -41,9 +41,12 @@ int main(int argc, char **argv)
     const char *machine = "assets/machines/hmk102b.json", *csv = NULL;
     int runs = 5;
     for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--machine") && i + 1 < argc) machine = argv[++i];
-        else if (!strcmp(argv[i], "--runs") && i + 1 < argc) runs = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--csv") && i + 1 < argc) csv = argv[++i];
+        if (!strcmp(argv[i], "--machine") && i + 1 < argc)
+            machine = argv[++i];
+        else if (!strcmp(argv[i], "--runs") && i + 1 < argc)
+            runs = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--csv") && i + 1 < argc)
+            csv = argv[++i];
         else {
             fprintf(stderr, "usage: bench_circuit [--machine FILE] [--runs N] [--csv FILE]\n");
             return 2;

@@ -35,8 +35,10 @@ int main(int argc, char **argv)
     const char *scenario = "scenarios/verification.json";
     int runs = 7;
     for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--scenario") && i + 1 < argc) scenario = argv[++i];
-        else if (!strcmp(argv[i], "--runs") && i + 1 < argc) runs = atoi(argv[++i]);
+        if (!strcmp(argv[i], "--scenario") && i + 1 < argc)
+            scenario = argv[++i];
+        else if (!strcmp(argv[i], "--runs") && i + 1 < argc)
+            runs = atoi(argv[++i]);
         else {
             fprintf(stderr, "usage: bench_run [--scenario FILE] [--runs N]\n");
             return 2;

@@ -141,7 +141,8 @@ typedef struct bhl_renderer bhl_renderer;
 
 /* create: loads the meshes, makes the OSMesa context, uploads the meshes, opens the HUD font.
  * BHL_OK with *out set; otherwise *out = NULL, the reason in err and: BHL_EUNAVAIL (no OSMesa
- * context, no font), BHL_EIO (a mesh file), BHL_EINVAL (options, model), BHL_ENOMEM */
+ * context, no font), BHL_EINVAL (options, model, a mesh file that is missing, not STL or not
+ * the one the machine description's sha256 names), BHL_ENOMEM */
 int bhl_renderer_create(const bhl_model *m, const bhl_render_opts *o, bhl_renderer **out, char *err,
                         size_t errlen);
 void bhl_renderer_destroy(bhl_renderer *r);

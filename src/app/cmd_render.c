@@ -293,10 +293,18 @@ static int render_scenario(const render_args *a)
     bhl_renderer_destroy(j.r);
     if (rc != BHL_OK) {
         bhl_rmtree(j.frames);
-        if (rc == BHL_EINTR || app_stop)
+        /* interrupted in the run: where (bhl_run says "interrupted at t = ..."); bad input,
+         * a mesh file among it, as the one line FILE: reason */
+        if (rc == BHL_EINTR)
+            fprintf(stderr, "bhlsim render: %s\n", err);
+        else if (app_stop)
             fprintf(stderr, "bhlsim render: interrupted; nothing written\n");
+        else if (j.status == BHL_EINVAL || j.status == BHL_EVERSION)
+            fprintf(stderr, "%s\n", j.err);
         else if (j.status != BHL_OK)
             fprintf(stderr, "bhlsim render: %s\n", j.err);
+        else if (rc == BHL_EINVAL || rc == BHL_EVERSION)
+            fprintf(stderr, "%s\n", err);
         else {
             fprintf(stderr, "bhlsim render: %s\n", err);
             if (dump[0]) fprintf(stderr, "state at the failure:\n%s", dump);

@@ -86,7 +86,9 @@ int cmd_replay(int argc, char **argv)
         bhl_replay_close(p);
         return APP_USAGE;
     }
-    if (!quiet && bhl_replay_salvage_note(p)) fprintf(stderr, "%s\n", bhl_replay_salvage_note(p));
+    /* the note is "" for a complete recording: nothing to say then */
+    if (!quiet && bhl_replay_salvage_note(p)[0])
+        fprintf(stderr, "%s\n", bhl_replay_salvage_note(p));
     const bhl_rec_header *hdr = bhl_replay_header(p);
     bhl_session *ses = bhl_session_create(m, &hdr->init, "session", out_dir, 100.0, err,
                                           sizeof err);

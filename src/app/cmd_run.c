@@ -111,7 +111,10 @@ int cmd_run(int argc, char **argv)
     bhl_run_result res;
     static char dump[4096];
     int rc = bhl_run(sc, m, &opts, &res, err, sizeof err, dump, sizeof dump);
-    if (rc != BHL_OK) {
+    if (rc == BHL_EINVAL || rc == BHL_EVERSION) {
+        /* bad input: the one line FILE: key.path: reason, as the loaders print it */
+        fprintf(stderr, "%s\n", err);
+    } else if (rc != BHL_OK) {
         fprintf(stderr, "bhlsim run: %s\n", err);
         if (dump[0]) fprintf(stderr, "state at the failure:\n%s", dump);
     } else if (!quiet) {

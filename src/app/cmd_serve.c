@@ -111,6 +111,9 @@ int cmd_serve(int argc, char **argv)
         } else if (app_is(a, "--watchdog")) {
             if (app_number("serve", a, i + 1 < argc ? argv[++i] : NULL, 0.01, 60, &o.watchdog_s))
                 return APP_USAGE;
+            /* the session is held at least as long as the watchdog waits (no option of its
+             * own: a longer watchdog keeps the holder too) */
+            if (o.holder_timeout_s < o.watchdog_s) o.holder_timeout_s = o.watchdog_s;
         } else if (app_is(a, "--duration")) {
             if (app_number("serve", a, i + 1 < argc ? argv[++i] : NULL, 0, 1e7, &o.duration_s))
                 return APP_USAGE;

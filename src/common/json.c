@@ -6,6 +6,7 @@
 #include <cjson/cJSON.h>
 #include <errno.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -46,9 +47,47 @@ static void line_col(const char *text, size_t off, int *line, int *col)
     }
 }
 
+/* does the text end inside an object, array or string (a truncated file) */
+static int ends_open(const char *text, size_t len)
+{
+    long depth = 0;
+    int in_string = 0;
+    for (size_t i = 0; i < len; i++) {
+        char c = text[i];
+        if (in_string) {
+            if (c == '\\') i++;
+            else if (c == '"') in_string = 0;
+        } else if (c == '"') {
+            in_string = 1;
+        } else if (c == '{' || c == '[') {
+            depth++;
+        } else if ((c == '}' || c == ']') && depth > 0) {
+            depth--;
+        }
+    }
+    return in_string || depth > 0;
+}
+
+/* cJSON says NULL both for a syntax error and for a failed allocation: its allocations go
+ * through this hook, which notes a failure (per thread) so the message can tell them apart */
+static _Thread_local int parse_oom;
+static void *json_malloc(size_t n)
+{
+    void *p = malloc(n);
+    if (!p) parse_oom = 1;
+    return p;
+}
+static pthread_once_t hooks_once = PTHREAD_ONCE_INIT;
+static void install_hooks(void)
+{
+    cJSON_Hooks h = {json_malloc, free};
+    cJSON_InitHooks(&h);
+}
+
 bhl_jreader *bhl_jreader_parse(const char *name, const char *text, size_t len, char *err,
                                size_t errlen)
 {
+    pthread_once(&hooks_once, install_hooks);
     bhl_jreader *r = calloc(1, sizeof *r);
     if (!r) {
         set_msg(err, errlen, "%s: out of memory", name);
@@ -67,12 +106,21 @@ bhl_jreader *bhl_jreader_parse(const char *name, const char *text, size_t len, c
         return NULL;
     }
     const char *end = NULL;
+    parse_oom = 0;
     r->root = cJSON_ParseWithLengthOpts(text, len, &end, 0);
+    if (!r->root && parse_oom) {
+        set_msg(err, errlen, "%s: out of memory", name);
+        free(r);
+        return NULL;
+    }
     if (!r->root) {
         int line, col;
         size_t off = end && end >= text && (size_t)(end - text) <= len ? (size_t)(end - text) : 0;
         line_col(text, off, &line, &col);
-        set_msg(err, errlen, "%s: line %d, column %d: invalid JSON", name, line, col);
+        set_msg(err, errlen, "%s: line %d, column %d: invalid JSON%s", name, line, col,
+                ends_open(text, len) ? " (the file ends inside an object, array or string: "
+                                       "truncated?)"
+                                     : "");
         free(r);
         return NULL;
     }

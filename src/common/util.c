@@ -115,6 +115,16 @@ int bhl_mkdirs(const char *dir)
     return 0;
 }
 
+int bhl_check_out_dir(const char *dir, char *err, size_t errlen)
+{
+    struct stat st;
+    if (lstat(dir, &st) != 0 || S_ISDIR(st.st_mode)) return 0;
+    snprintf(err, errlen, "%s: exists and is %s (an output directory is replaced whole; nothing "
+             "was written)", dir, S_ISLNK(st.st_mode) ? "a symbolic link" : "not a directory");
+    errno = ENOTDIR;
+    return -1;
+}
+
 int bhl_rmtree(const char *dir)
 {
     DIR *d = opendir(dir);

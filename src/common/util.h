@@ -30,6 +30,10 @@ void bhl_path_relative_to(const char *base_file, const char *rel, char *out, siz
 int bhl_mkdirs(const char *dir);
 /* rm -rf of a directory we created; 0 or -1 */
 int bhl_rmtree(const char *dir);
+/* an output directory that is replaced whole: 0 when `dir` is absent or a directory, -1 with
+ * "DIR: exists and is not a directory" (or "a symbolic link") in err otherwise: a file there
+ * is never moved aside and removed */
+int bhl_check_out_dir(const char *dir, char *err, size_t errlen);
 
 /* SHA-256 of a file's bytes as 64 hex digits (+NUL); 0 or -1 */
 int bhl_sha256_file(const char *path, char hex[65]);

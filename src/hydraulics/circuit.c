@@ -472,7 +472,9 @@ int bhl_circuit_advance_to(bhl_circuit *c, const bhl_circuit_input *u0,
         if (c->fail_rhs || bhl_integrator_reinit(c->it, c->t, c->y, c->q) != 0 ||
             bhl_integrator_advance(c->it, t1, c->opts.max_steps, c->y, c->q, msg, sizeof msg) !=
                 0) {
-            snprintf(c->error, sizeof c->error, "hydraulic solver failed at t = %.6f s: %s",
+            /* named by the step's end, as every other failure of a step is */
+            snprintf(c->error, sizeof c->error,
+                     "hydraulic solver failed in the step to t = %.6f s (from %.6f s): %s", t1,
                      c->t, msg);
             return BHL_ESOLVER;
         }

@@ -190,7 +190,9 @@ bhl_integrator *bhl_integrator_create(int n, int nq, bhl_rhs_fn f, bhl_quad_fn f
     }
     return it;
 fail:
-    snprintf(err, errlen, "integrator: %s failed%s%s", what, it->msg[0] ? ": " : "", it->msg);
+    /* CVODES reports through err_handler; a call that fails without a word (contexts,
+     * vectors, matrices, workspaces) could only fail to allocate */
+    snprintf(err, errlen, "integrator: %s failed: %s", what, it->msg[0] ? it->msg : "out of memory");
     bhl_integrator_destroy(it);
     return NULL;
 }

@@ -115,16 +115,21 @@ static const glyph *get_glyph(bhl_hud *h, unsigned cp)
     if (cp >= HUD_GLYPHS) cp = '?';
     glyph *g = &h->g[cp];
     if (g->loaded) return g;
-    g->loaded = 1;
+    /* a glyph FreeType or malloc could not provide is drawn empty this time and loaded again
+     * next time (out of memory must not lose it for good) */
     if (FT_Load_Char(h->face, cp, FT_LOAD_RENDER | FT_LOAD_TARGET_LIGHT)) return g;
     FT_GlyphSlot sl = h->face->glyph;
     g->adv = (int)((sl->advance.x + 32) >> 6);
     g->left = sl->bitmap_left;
     g->top = sl->bitmap_top;
     FT_Bitmap *b = &sl->bitmap;
-    if (b->pixel_mode != FT_PIXEL_MODE_GRAY || b->width == 0 || b->rows == 0) return g;
+    if (b->pixel_mode != FT_PIXEL_MODE_GRAY || b->width == 0 || b->rows == 0) {
+        g->loaded = 1;
+        return g;
+    }
     g->bm = malloc((size_t)b->width * b->rows);
     if (!g->bm) return g;
+    g->loaded = 1;
     g->w = (int)b->width;
     g->h = (int)b->rows;
     for (int y = 0; y < g->h; y++)

@@ -11,6 +11,7 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <errno.h>
 #include <ctype.h>
 #include <float.h>
 #include <math.h>
@@ -41,7 +42,7 @@ static unsigned char *read_capped(const char *path, size_t max_bytes, size_t *le
 {
     FILE *f = fopen(path, "rb");
     if (!f) {
-        snprintf(err, errlen, "%s: cannot open", path);
+        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
         return NULL;
     }
     size_t cap = 1 << 16, n = 0;
@@ -247,11 +248,18 @@ bhl_mesh *bhl_mesh_load(const char *path, const bhl_mesh_limits *lim, const char
         buf = bin;
     }
 
+    errno = 0;
     const struct aiScene *sc =
         aiImportFileFromMemory((const char *)buf, (unsigned)len, aiProcess_Triangulate, "stl");
+    int import_errno = errno;
     free(buf);
     if (!sc) {
-        snprintf(err, errlen, "%s: not a readable STL file (%s)", path, aiGetErrorString());
+        /* assimp names no reason (or "std::bad_alloc") when its allocations fail */
+        if (import_errno == ENOMEM)
+            snprintf(err, errlen, "%s: out of memory importing the mesh (assimp: %s)", path,
+                     aiGetErrorString()[0] ? aiGetErrorString() : "no reason given");
+        else
+            snprintf(err, errlen, "%s: not a readable STL file (%s)", path, aiGetErrorString());
         return NULL;
     }
     /* count the triangles assimp found */

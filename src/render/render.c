@@ -217,7 +217,7 @@ int bhl_renderer_create(const bhl_model *m, const bhl_render_opts *opts, bhl_ren
         for (int k = 0; o->context_meshes && k < m->mech.n_context && k < BHL_MAX_STATIC; k++)
             r->mesh[bhl_scene_context_slot(k)] = o->context_meshes[k];
     } else if (load_meshes(r, err, errlen)) {
-        rc = BHL_EIO;
+        rc = BHL_EINVAL; /* a mesh the machine description names: bad input, like the file */
         goto fail;
     }
 

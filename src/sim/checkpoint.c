@@ -108,7 +108,16 @@ int bhl_sim_restore(bhl_sim *s, const char *path, char *err, size_t errlen)
         snprintf(err, errlen, "%s: not a bhlsim state file", path);
         rc = BHL_EINVAL;
     } else if (bhl_get_u32(b + len - 4) != bhl_crc32(0, b, len - 4)) {
-        snprintf(err, errlen, "%s: corrupt (CRC mismatch)", path);
+        /* a cut or a concatenated file says so (the size its header announces) */
+        uint32_t count = bhl_get_u32(b + 12);
+        size_t want = HEADER + 8 * (size_t)count + 4;
+        if (count <= MAX_DOUBLES && len < want)
+            snprintf(err, errlen, "%s: truncated (%zu of %zu bytes)", path, len, want);
+        else if (count <= MAX_DOUBLES && len > want)
+            snprintf(err, errlen, "%s: %zu bytes after the end of the state (two files run "
+                     "together?)", path, len - want);
+        else
+            snprintf(err, errlen, "%s: corrupt (CRC mismatch)", path);
         rc = BHL_EINVAL;
     } else if (bhl_get_u32(b + 8) != VERSION) {
         snprintf(err, errlen, "%s: state file version %u (this bhlsim reads %u)", path,

@@ -25,22 +25,13 @@ bhl_run_opts bhl_run_default_opts(void)
     return o;
 }
 
-/* controls of the scenario at time t */
-static bhl_controls controls_at(const bhl_scenario *sc, double t)
-{
-    bhl_controls u;
-    u.throttle = bhl_series_eval(&sc->throttle, t);
-    u.spool_lift = bhl_series_eval(&sc->spool_lift, t);
-    u.spool_bucket = bhl_series_eval(&sc->spool_bucket, t);
-    return u;
-}
-
 /* move tmp into place as dir; a previous dir is replaced only once tmp is complete */
 static int swap_into_place(const char *tmp, const char *dir, char *err, size_t errlen)
 {
     struct stat st;
     char old[1100];
     snprintf(old, sizeof old, "%s.old-%ld", dir, (long)getpid());
+    if (bhl_check_out_dir(dir, err, errlen) != 0) return -1;
     int had = stat(dir, &st) == 0;
     if (had && rename(dir, old) != 0) {
         snprintf(err, errlen, "%s: cannot move the previous output aside: %s", dir, strerror(errno));
@@ -86,6 +77,8 @@ int bhl_run(const bhl_scenario *sc, const bhl_model *m, const bhl_run_opts *opts
     else
         snprintf(res->out_dir, sizeof res->out_dir, "out/%s", sc->name);
     if (bhl_scenario_check_machine(sc, m, err, errlen)) return BHL_EINVAL;
+    /* a file where the output directory goes is never replaced (say so before simulating) */
+    if (bhl_check_out_dir(res->out_dir, err, errlen) != 0) return BHL_EIO;
 
     /* the simulation */
     bhl_sim_init init = bhl_sim_default_init(m);
@@ -97,10 +90,16 @@ int bhl_run(const bhl_scenario *sc, const bhl_model *m, const bhl_run_opts *opts
     if (sc->has_solver) init.solver = sc->solver;
     if (sc->contact_substeps >= 0) init.mech.contact_substeps = sc->contact_substeps;
     bhl_sim *sim = bhl_sim_create(m, &init, err, errlen);
-    if (!sim) return BHL_EINVAL;
+    if (!sim) {
+        /* the scenario's initial condition on this machine: name the file */
+        char why[512];
+        snprintf(why, sizeof why, "%s", err);
+        snprintf(err, errlen, "%s: initial: %s", sc->path, why);
+        return BHL_EINVAL;
+    }
     double h = init.step;
     long n_steps = lround(sc->duration / h), k0 = 0;
-    bhl_controls u0 = controls_at(sc, 0.0);
+    bhl_controls u0 = bhl_scenario_controls(sc, 0.0);
     bhl_sim_set_controls(sim, &u0);
     res->checkpoint_time = -1;
     /* a resumed run starts where its state was saved */
@@ -127,8 +126,8 @@ int bhl_run(const bhl_scenario *sc, const bhl_model *m, const bhl_run_opts *opts
         double tc = grid > 0 ? ceil(opts.checkpoint_at / grid - 1e-9) * grid : opts.checkpoint_at;
         k_ck = lround(tc / h);
         if (k_ck <= k0 || k_ck > n_steps) {
-            snprintf(err, errlen, "--checkpoint-at %g: must fall inside the run (%g .. %g s)",
-                     opts.checkpoint_at, k0 * h, sc->duration);
+            snprintf(err, errlen, "%s: --checkpoint-at %g: must fall inside the run (%g .. %g s)",
+                     sc->path, opts.checkpoint_at, k0 * h, sc->duration);
             bhl_sim_destroy(sim);
             return BHL_EINVAL;
         }
@@ -168,7 +167,7 @@ int bhl_run(const bhl_scenario *sc, const bhl_model *m, const bhl_run_opts *opts
             rc = BHL_EINTR;
             break;
         }
-        bhl_controls u = controls_at(sc, (double)(k + 1) * h);
+        bhl_controls u = bhl_scenario_controls(sc, (double)(k + 1) * h);
         rc = bhl_sim_step(sim, &u);
         if (rc != BHL_OK) {
             snprintf(err, errlen, "simulation failed: %s", bhl_sim_error(sim));

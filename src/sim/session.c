@@ -51,6 +51,11 @@ bhl_session *bhl_session_create(const bhl_model *m, const bhl_sim_init *init, co
     s->sc.bucket_ext = init->bucket_ext;
     s->sc.step = init->step;
     snprintf(s->dir, sizeof s->dir, "%s", out_dir);
+    /* a file where the output directory goes is never replaced */
+    if (bhl_check_out_dir(out_dir, err, errlen) != 0) {
+        bhl_session_destroy(s);
+        return NULL;
+    }
     snprintf(s->tmp, sizeof s->tmp, "%s.tmp-%ld", out_dir, (long)getpid());
     bhl_rmtree(s->tmp);
     if (bhl_mkdirs(s->tmp) != 0) {
@@ -156,6 +161,7 @@ int bhl_session_finish(bhl_session *s, int plots, bhl_run_result *res, char *err
     /* the previous directory is replaced only by a complete one */
     char old[1100];
     snprintf(old, sizeof old, "%s.old-%ld", s->dir, (long)getpid());
+    if (bhl_check_out_dir(s->dir, err, errlen) != 0) return BHL_EIO;
     int had = access(s->dir, F_OK) == 0;
     if (had && rename(s->dir, old) != 0) {
         snprintf(err, errlen, "%s: cannot move the previous output aside: %s", s->dir,

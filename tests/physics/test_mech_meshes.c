@@ -183,7 +183,7 @@ static void test_bad_files(const bhl_model *m)
     /* missing file */
     snprintf(path, sizeof path, "%s/none.stl", dir);
     CHECK(bhl_mesh_load(path, &lim, NULL, err, sizeof err) == NULL);
-    snprintf(want, sizeof want, "%s: cannot open", path);
+    snprintf(want, sizeof want, "%s: cannot open: No such file or directory", path);
     CHECK_STREQ(err, want);
     /* an ASCII STL of two triangles loads; one more than the limit does not */
     snprintf(path, sizeof path, "%s/two.stl", dir);

@@ -285,7 +285,7 @@ static void test_renderer_errors(void)
     snprintf(fm->mech.bodies[0].mesh, sizeof fm->mech.bodies[0].mesh, "missing.stl");
     o = bhl_render_default_opts();
     o.width = 64, o.height = 48;
-    CHECK(bhl_renderer_create(fm, &o, &r, err, sizeof err) == BHL_EIO);
+    CHECK(bhl_renderer_create(fm, &o, &r, err, sizeof err) == BHL_EINVAL);
     CHECK(strncmp(err, OUT "/missing.stl: ", strlen(OUT "/missing.stl: ")) == 0);
     fprintf(stderr, "missing mesh: %s\n", err);
     FILE *f = fopen(OUT "/corrupt.stl", "wb");
@@ -317,7 +317,7 @@ static void test_renderer_errors(void)
     msg[got > 0 ? got : 0] = '\0';
     int crc = atoi(msg);
     const char *cmsg = strchr(msg, ' ') ? strchr(msg, ' ') + 1 : "";
-    CHECK(crc == BHL_EIO);
+    CHECK(crc == BHL_EINVAL);
     CHECK(strncmp(cmsg, OUT "/corrupt.stl: ", strlen(OUT "/corrupt.stl: ")) == 0);
     fprintf(stderr, "corrupt mesh: %s\n", cmsg);
     free(fm);
