@@ -40,7 +40,7 @@ static void help(FILE *f)
           "  DIR/frames/frame_NNNNNN.png  one frame every 1/FPS of simulated time\n"
           "  DIR/video.mp4                H.264 (yuv420p, +faststart) of the frames (ffmpeg)\n"
           "With SCENARIO it runs the scenario like `bhlsim run` (timeseries.csv, summary.json,\n"
-          "no plots) into DIR (default out/NAME), swapped into place only when everything\n"
+          "plots/) into DIR (default out/NAME), swapped into place only when everything\n"
           "succeeded.  With --from DIR it draws the frames of a finished run again from\n"
           "DIR/timeseries.csv into DIR (or --out).  Size, frame rate, HUD and camera default to\n"
           "the scenario's \"render\" block.\n"
@@ -52,6 +52,7 @@ static void help(FILE *f)
           "  --aa none|msaa|ssaa anti-aliasing (default msaa; docs/rendering.md)\n"
           "  --no-hud            no gauges\n"
           "  --no-video          frames only (no ffmpeg needed)\n"
+          "  --no-plots          no plots of the run (with SCENARIO; no gnuplot needed)\n"
           "  --quiet             no progress or summary on stderr\n"
           "\n"
           "exit codes: 0 success, 2 bad input, 3 simulation failure, 4 I/O error or missing\n"
@@ -63,7 +64,7 @@ static void help(FILE *f)
 
 typedef struct render_args {
     const char *scenario, *from, *out;
-    int width, height, aa, hud, video, quiet;
+    int width, height, aa, hud, video, plots, quiet;
     double fps;
 } render_args;
 
@@ -73,6 +74,7 @@ static int parse_args(int argc, char **argv, render_args *a)
     a->aa = -1;
     a->hud = -1;
     a->video = 1;
+    a->plots = 1;
     for (int i = 1; i < argc; i++) {
         const char *s = argv[i];
         double v;
@@ -114,6 +116,8 @@ static int parse_args(int argc, char **argv, render_args *a)
             a->hud = 0;
         } else if (app_is(s, "--no-video")) {
             a->video = 0;
+        } else if (app_is(s, "--no-plots")) {
+            a->plots = 0;
         } else if (app_is(s, "--quiet")) {
             a->quiet = 1;
         } else if (s[0] == '-') {
@@ -277,7 +281,7 @@ static int render_scenario(const render_args *a)
     snprintf(out, sizeof out, "%s", a->out ? a->out : "");
     if (!a->out) snprintf(out, sizeof out, "out/%s", sc->name);
     opts.out_dir = out;
-    opts.plots = 0;
+    opts.plots = a->plots;
     opts.progress = !a->quiet && app_stderr_tty();
     app_catch_signals();
     opts.stop = &app_stop;
