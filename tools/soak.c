@@ -2,7 +2,10 @@
  * reports the server's resident memory over time (growth after the first minute must stay
  * under 1 MB) and its step statistics (overruns, jitter) from server.json.
  *
- *   soak [--bhlsim PATH] [--duration S] [--port P] [--out DIR]
+ *   soak [--bhlsim PATH] [--duration S] [--port P] [--out DIR] [--rt PRIO] [--spin-us US]
+ *
+ * --rt and --spin-us are passed to the server as --rt-priority and --spin-us (the settings
+ * docs/training.md recommends for a training simulator).
  *
  * Exit status: 0 memory flat, 1 memory grew, 2 usage, 4 could not run. */
 #include "bhl/net.h"
@@ -67,14 +70,17 @@ int main(int argc, char **argv)
 {
     const char *bhlsim = "build/bhlsim", *out = "out/soak";
     double duration = 600;
-    int port = 7771;
+    int port = 7771, rt = 0, spin_us = 0;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--bhlsim") && i + 1 < argc) bhlsim = argv[++i];
         else if (!strcmp(argv[i], "--duration") && i + 1 < argc) duration = atof(argv[++i]);
         else if (!strcmp(argv[i], "--port") && i + 1 < argc) port = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
+        else if (!strcmp(argv[i], "--rt") && i + 1 < argc) rt = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--spin-us") && i + 1 < argc) spin_us = atoi(argv[++i]);
         else {
-            fprintf(stderr, "usage: soak [--bhlsim PATH] [--duration S] [--port P] [--out DIR]\n");
+            fprintf(stderr, "usage: soak [--bhlsim PATH] [--duration S] [--port P] [--out DIR] "
+                            "[--rt PRIO] [--spin-us US]\n");
             return 2;
         }
     }
@@ -83,8 +89,12 @@ int main(int argc, char **argv)
     snprintf(ports, sizeof ports, "%d", port);
     char rec[1100];
     snprintf(rec, sizeof rec, "%s.rec", out);
-    char *sargv[] = {(char *)bhlsim, "serve", "--port", ports, "--out", (char *)out, "--record",
-                     rec,           "--quiet", NULL};
+    char rts[16], spins[16];
+    snprintf(rts, sizeof rts, "%d", rt < 0 ? 0 : rt > 99 ? 99 : rt);
+    snprintf(spins, sizeof spins, "%d", spin_us < 0 ? 0 : spin_us > 900 ? 900 : spin_us);
+    char *sargv[] = {(char *)bhlsim, "serve",  "--port", ports, "--out",     (char *)out,
+                     "--record",     rec,      "--rt-priority", rts, "--spin-us", spins,
+                     "--quiet",      NULL};
     pid_t pid;
     if (posix_spawn(&pid, bhlsim, NULL, NULL, sargv, environ) != 0) {
         perror(bhlsim);

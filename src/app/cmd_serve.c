@@ -14,7 +14,7 @@ static void help(FILE *f)
 {
     fputs("usage: bhlsim serve [--machine M] [--bind ADDR] [--port P] [--state-hz HZ]\n"
           "                    [--record FILE] [--out DIR] [--payload KG] [--step S]\n"
-          "                    [--rt-priority N] [--watchdog S] [--duration S]\n"
+          "                    [--rt-priority N] [--spin-us US] [--watchdog S] [--duration S]\n"
           "                    [--checkpoint FILE] [--quiet]\n"
           "\n"
           "Runs the machine in real time (one step per --step of wall time, paced to the\n"
@@ -33,6 +33,8 @@ static void help(FILE *f)
           "  --payload KG     mass in the bucket (default 0)\n"
           "  --step S         machine step, s (default 0.001)\n"
           "  --rt-priority N  SCHED_FIFO priority 1..99 (needs root or CAP_SYS_NICE)\n"
+          "  --spin-us US     busy-wait the last US microseconds before each step instead of\n"
+          "                   sleeping (lower wake-up jitter for a core; default 0)\n"
           "  --watchdog S     levers to neutral after this long without valid input (0.25)\n"
           "  --duration S     stop after this much wall time (default: until SIGINT/SIGTERM)\n"
           "  --checkpoint F   a state saved by `bhlsim run --checkpoint-at T F` (same machine,\n"
@@ -108,6 +110,10 @@ int cmd_serve(int argc, char **argv)
             if (app_number("serve", a, i + 1 < argc ? argv[++i] : NULL, 0, 99, &v))
                 return APP_USAGE;
             o.rt_priority = (int)v;
+        } else if (app_is(a, "--spin-us")) {
+            if (app_number("serve", a, i + 1 < argc ? argv[++i] : NULL, 0, 900, &v))
+                return APP_USAGE;
+            o.spin_s = v * 1e-6;
         } else if (app_is(a, "--watchdog")) {
             if (app_number("serve", a, i + 1 < argc ? argv[++i] : NULL, 0.01, 60, &o.watchdog_s))
                 return APP_USAGE;
