@@ -64,9 +64,13 @@ expect 4 "$B" run "$S/scenarios/verification.json" --out /proc/bhlsim-cli-test/x
 # interrupted: exit 130, the previous directory exactly as it was, no temporary left
 mkdir -p "$W/keep"
 echo precious >"$W/keep/marker"
-"$B" run "$S/scenarios/lift_at_idle.json" --out "$W/keep" --no-plots --quiet 2>"$W/err" &
+# (a 600 s copy of the idle lift: still running when the signal comes, however fast the build)
+sed -e 's#"duration_s": 20,#"duration_s": 600,#' \
+    -e "s#\"machine\": \"../assets/#\"machine\": \"$S/assets/#" \
+    "$S/scenarios/lift_at_idle.json" >"$W/long.json"
+"$B" run "$W/long.json" --out "$W/keep" --no-plots --quiet 2>"$W/err" &
 pid=$!
-sleep 0.3
+sleep 0.5
 kill -INT $pid
 wait $pid
 got=$?

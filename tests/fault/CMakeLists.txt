@@ -58,3 +58,10 @@ foreach(case ${FAULT_CASES})
 endforeach()
 # the watchdog case times silence in wall time on a paced server: alone, it is not starved
 set_tests_properties(fault_udp_silence PROPERTIES RUN_SERIAL TRUE)
+
+# sanitizer builds: Mesa's own OSMesa leaks (tests/render/lsan.supp says which) are not ours
+if(BHL_SANITIZE)
+  get_property(fault_tests DIRECTORY PROPERTY TESTS)
+  set_tests_properties(${fault_tests} PROPERTIES ENVIRONMENT
+                       "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/render/lsan.supp:print_suppressions=0")
+endif()

@@ -666,5 +666,10 @@ int main(int argc, char **argv)
            c.family, c.kind, n_leaves, failed, count[C_DIRECT], count[C_RELATED], count[C_OK],
            count[C_SIM], count[C_SHAPE]);
     if (!failed) rmtree(work);
+    for (int i = 0; i < n_leaves; i++) free(lines[i]);
+    free(lines);
+    free(pids);
+    free(w);
+    free(text);
     return failed ? 1 : 0;
 }
