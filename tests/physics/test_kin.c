@@ -11,7 +11,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#define MACHINE "assets/machines/hmk102b.json"
+#define MACHINE BHL_SOURCE_DIR "/assets/machines/hmk102b.json"
 #define N_LIFT  61
 #define FD_STEP 1e-5 /* finite-difference step of a cylinder extension, m */
 #define VW_REL  5e-3 /* virtual work agreement, 0.5 % */

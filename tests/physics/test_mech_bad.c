@@ -9,8 +9,8 @@
 #include <string.h>
 #include <unistd.h>
 
-#define GOOD  "assets/machines/hmk102b.json"
-#define CASES "tests/data/bad/mech_cases.tsv"
+#define GOOD  BHL_SOURCE_DIR "/assets/machines/hmk102b.json"
+#define CASES BHL_SOURCE_DIR "/tests/data/bad/mech_cases.tsv"
 
 static char *slurp(const char *path)
 {

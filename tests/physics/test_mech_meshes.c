@@ -15,7 +15,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#define MACHINE "assets/machines/hmk102b.json"
+#define MACHINE BHL_SOURCE_DIR "/assets/machines/hmk102b.json"
 #define REL     1e-3 /* 0.1 % */
 
 /* a closed box [0,a]x[0,b]x[0,c] shifted by (ox, oy, oz): 12 outward triangles */
