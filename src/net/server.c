@@ -596,7 +596,14 @@ static void enter_realtime(bhl_server *s)
     if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
         log_line(s, "rt priority %d not granted (%s); running with normal scheduling",
                  s->o.rt_priority, strerror(errno));
-    if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
+    /* locked as touched (MCL_ONFAULT): the loop's pages never page out, and the mapped but
+     * unused libraries (Mesa's LLVM, some 200 MB) are not pulled into memory */
+#ifdef MCL_ONFAULT
+    int flags = MCL_CURRENT | MCL_FUTURE | MCL_ONFAULT;
+#else
+    int flags = MCL_CURRENT | MCL_FUTURE;
+#endif
+    if (mlockall(flags) != 0)
         log_line(s, "memory not locked (%s)", strerror(errno));
 }
 
