@@ -178,7 +178,12 @@ int main(int argc, char **argv)
     long growth = rss_max - rss_1min;
     printf("soak: rss %ld kB after 1 min, %ld kB max: growth %ld kB (limit 1024 kB) -> %s\n",
            rss_1min, rss_max, growth, growth < 1024 ? "flat" : "GREW");
-    printf("soak: server exited %d; overruns %.4f %% of steps, jitter p99 from %s\n",
-           WIFEXITED(st) ? WEXITSTATUS(st) : -1, json_number(text, "overrun_percent"), path);
+    const char *jit = strstr(text, "\"jitter\"");
+    const char *work = strstr(text, "\"work\"");
+    printf("soak: server exited %d; overruns %.4f %% of steps, jitter p99 %.3f ms, step work "
+           "p50 / p99 %.3f / %.3f ms (%s)\n",
+           WIFEXITED(st) ? WEXITSTATUS(st) : -1, json_number(text, "overrun_percent"),
+           jit ? json_number(jit, "p99_ms") : -1, work ? json_number(work, "p50_ms") : -1,
+           work ? json_number(work, "p99_ms") : -1, path);
     return growth < 1024 ? 0 : 1;
 }
