@@ -7,7 +7,9 @@
  *                [--png-level L] [--png-filter none|sub|up|avg|paeth|all]
  *                [--png-strategy default|filtered|rle] [--no-malloc-tune] [--segments S]
  *                [--machine FILE] [--out DIR] [--keep]
- *   bench_render --scenario FILE [--fps F] [options]  simulate and render, end to end
+ *   bench_render --scenario FILE [--fps F] [options]  simulate and render, end to end: every
+ *                frame of the scenario by default (--frames N: the first N only; the first
+ *                seconds of a lift cycle, before the arm moves, are cheaper to draw)
  *   bench_render --png-table [--width W] [--height H]     zlib level x filter x strategy
  *   bench_render --aa-table [--width W] [--height H]      AA methods: time and error
  *
@@ -563,7 +565,7 @@ int main(int argc, char **argv)
     bench_cfg c;
     memset(&c, 0, sizeof c);
     c.ro = bhl_render_default_opts();
-    c.frames = 120;
+    c.frames = 0; /* 0: 120 synthetic frames, or every frame of the scenario */
     c.runs = 5;
     c.write = 1;
     c.segments = 64;
@@ -646,7 +648,8 @@ int main(int argc, char **argv)
             return 1;
         }
     }
-    if (c.frames < 1 || c.runs < 1 || c.runs > MAX_RUNS || c.ro.aa < 0 || c.ro.png.filter < 0 ||
+    if (c.frames == 0 && !c.scenario) c.frames = 120;
+    if ((c.frames < 1 && !c.scenario) || c.frames < 0 || c.runs < 1 || c.runs > MAX_RUNS || c.ro.aa < 0 || c.ro.png.filter < 0 ||
         c.ro.png.strategy < 0) {
         usage();
         return 1;
