@@ -49,10 +49,10 @@ find_package(Threads REQUIRED)
 add_library(bhl STATIC)
 target_include_directories(bhl PUBLIC ${PROJECT_SOURCE_DIR}/include
                            PRIVATE ${PROJECT_SOURCE_DIR}/src ${SUNDIALS_INCLUDE_DIR})
-target_link_libraries(bhl PUBLIC PkgConfig::CJSON PkgConfig::ODE PkgConfig::OSMESA
+target_link_libraries(bhl PUBLIC PkgConfig::CJSON PkgConfig::ODE
                       PkgConfig::ASSIMP PkgConfig::PNG PkgConfig::ZLIB PkgConfig::NETTLE
                       PkgConfig::FREETYPE PkgConfig::EVDEV ${SUNDIALS_LIBRARIES}
-                      Threads::Threads m)
+                      Threads::Threads ${CMAKE_DL_LIBS} m)
 
 add_subdirectory(src/common)
 add_subdirectory(src/hydraulics)

@@ -43,4 +43,23 @@ void bhl_gl_set_full_frame(bhl_gl *g, int on);
 /* the driver's name ("llvmpipe (LLVM 15.0.6, 256 bits)") */
 const char *bhl_gl_renderer_name(const bhl_gl *g);
 
+/* ---------------------------------------------------------------- the module
+ * gl_osmesa.c is built as a loadable module (bhlsim-gl.so) with every symbol hidden but
+ * bhl_gl_module_api; gl_module.c (in the library) loads it with dlopen the first time a GL
+ * context is asked for and forwards the functions above through this table.  Only
+ * `bhlsim render` (and what renders) maps OSMesa and Mesa's LLVM, some 45 MB resident and
+ * 80 ms of relocations at every start of the other verbs. */
+#define BHL_GL_API_VERSION 1
+typedef struct bhl_gl_api {
+    int version; /* BHL_GL_API_VERSION */
+    int (*create)(const bhl_gl_opts *o, bhl_gl **out, char *err, size_t errlen);
+    void (*destroy)(bhl_gl *g);
+    int (*upload)(bhl_gl *g, int slot, const bhl_mesh *mesh, char *err, size_t errlen);
+    int (*draw)(bhl_gl *g, const bhl_scene *s, uint8_t *rgba, char *err, size_t errlen);
+    void (*set_full_frame)(bhl_gl *g, int on);
+    const char *(*renderer_name)(const bhl_gl *g);
+} bhl_gl_api;
+#define BHL_GL_MODULE_ENTRY "bhl_gl_module_api"
+typedef const bhl_gl_api *(*bhl_gl_module_fn)(void);
+
 #endif
