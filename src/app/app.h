@@ -38,6 +38,12 @@ int app_need_value(const char *verb, int argc, char **argv, int *i);
 /* HOST:PORT (numeric host; [v6]:port) of --to; 0 or -1 with the message printed */
 int app_host_port(const char *verb, const char *arg, char *host, size_t n, int *port);
 
+/* a scenario and the machine it names: 0 with both set, or -1 with the loader's one-line
+ * message printed and nothing left allocated */
+struct bhl_scenario;
+struct bhl_model;
+int app_load_scenario(const char *path, struct bhl_scenario **sc, struct bhl_model **m);
+
 /* the verbs */
 int cmd_run(int argc, char **argv);
 int cmd_check(int argc, char **argv);

@@ -134,13 +134,10 @@ int cmd_drive(int argc, char **argv)
     char host[256], err[1024];
     int port;
     if (app_host_port("drive", to, host, sizeof host, &port)) return APP_USAGE;
-    bhl_scenario *sc = bhl_scenario_load(scenario, err, sizeof err);
-    if (!sc) {
-        fprintf(stderr, "%s\n", err);
-        return APP_USAGE;
-    }
-    bhl_model *m = bhl_model_load(sc->machine_path, err, sizeof err);
-    if (!m || bhl_scenario_check_machine(sc, m, err, sizeof err) != 0) {
+    bhl_scenario *sc;
+    bhl_model *m;
+    if (app_load_scenario(scenario, &sc, &m)) return APP_USAGE;
+    if (bhl_scenario_check_machine(sc, m, err, sizeof err) != 0) {
         fprintf(stderr, "%s\n", err);
         bhl_model_free(m);
         bhl_scenario_free(sc);

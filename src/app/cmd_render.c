@@ -253,17 +253,9 @@ static int hook_finish(void *user, const char *tmp_dir, const bhl_sim *sim)
 static int render_scenario(const render_args *a)
 {
     char err[BHL_ERRLEN];
-    bhl_scenario *sc = bhl_scenario_load(a->scenario, err, sizeof err);
-    if (!sc) {
-        fprintf(stderr, "%s\n", err);
-        return APP_USAGE;
-    }
-    bhl_model *m = bhl_model_load(sc->machine_path, err, sizeof err);
-    if (!m) {
-        fprintf(stderr, "%s\n", err);
-        bhl_scenario_free(sc);
-        return APP_USAGE;
-    }
+    bhl_scenario *sc;
+    bhl_model *m;
+    if (app_load_scenario(a->scenario, &sc, &m)) return APP_USAGE;
     render_job j;
     memset(&j, 0, sizeof j);
     j.a = a;

@@ -86,17 +86,9 @@ int cmd_run(int argc, char **argv)
         return APP_USAGE;
     }
     char err[1024];
-    bhl_scenario *sc = bhl_scenario_load(scenario, err, sizeof err);
-    if (!sc) {
-        fprintf(stderr, "%s\n", err);
-        return APP_USAGE;
-    }
-    bhl_model *m = bhl_model_load(sc->machine_path, err, sizeof err);
-    if (!m) {
-        fprintf(stderr, "%s\n", err);
-        bhl_scenario_free(sc);
-        return APP_USAGE;
-    }
+    bhl_scenario *sc;
+    bhl_model *m;
+    if (app_load_scenario(scenario, &sc, &m)) return APP_USAGE;
     app_catch_signals();
     opts.stop = &app_stop;
     /* fault injection for the tests: BHL_FAULT=solver@STEP or nonfinite@STEP */

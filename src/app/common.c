@@ -1,6 +1,10 @@
 /* common.c: pieces several verbs share */
 #include "app/app.h"
 
+#include "bhl/bhl.h"
+#include "bhl/model.h"
+#include "bhl/scenario.h"
+
 #include <stdio.h>
 #include <string.h>
 #include <unistd.h>
@@ -21,4 +25,17 @@ int app_need_value(const char *verb, int argc, char **argv, int *i)
     }
     (*i)++;
     return 0;
+}
+
+int app_load_scenario(const char *path, bhl_scenario **sc, bhl_model **m)
+{
+    char err[BHL_ERRLEN];
+    *m = NULL;
+    *sc = bhl_scenario_load(path, err, sizeof err);
+    if (*sc) *m = bhl_model_load((*sc)->machine_path, err, sizeof err);
+    if (*m) return 0;
+    fprintf(stderr, "%s\n", err);
+    bhl_scenario_free(*sc);
+    *sc = NULL;
+    return -1;
 }
