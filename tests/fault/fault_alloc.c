@@ -31,6 +31,7 @@
 #include "bhl/render.h"
 #include "bhl/scenario.h"
 #include "bhl/sim.h"
+#include "common/util.h"
 #include "net/recording.h"
 #include "net/server.h"
 
@@ -266,19 +267,6 @@ void *valloc(size_t n)
 }
 #endif
 
-/* mkdir -p */
-static int mkdirs(const char *dir)
-{
-    char p[1200];
-    snprintf(p, sizeof p, "%s", dir);
-    for (char *q = p + 1; *q; q++)
-        if (*q == '/') {
-            *q = '\0';
-            mkdir(p, 0755);
-            *q = '/';
-        }
-    return mkdir(p, 0755) == 0 || errno == EEXIST ? 0 : -1;
-}
 
 /* ---------------------------------------------------------------- the create paths */
 
@@ -693,7 +681,7 @@ int main(int argc, char **argv)
         printf("%s: allocations of bhlsim's own code only (the shared libraries' are not failed: "
                "LLVM aborts on a failed allocation by design)\n", p->name);
 #endif
-    if (mkdirs(WORK) != 0) {
+    if (bhl_mkdirs(WORK) != 0) {
         fprintf(stderr, "fault_alloc: cannot create %s: %s\n", WORK, strerror(errno));
         return 1;
     }
