@@ -21,6 +21,9 @@ int app_exit_code(int status);
  * the next point it looks, its output as it was: exit 130) */
 extern volatile sig_atomic_t app_stop;
 void app_catch_signals(void);
+/* sig handled by fn (or SIG_DFL, SIG_IGN), no other signal blocked meanwhile, no flags
+ * (async-signal-safe: handlers may call it) */
+void app_handle(int sig, void (*fn)(int));
 /* 1 when a stop was asked for; prints "bhlsim VERB: interrupted; nothing written" then */
 int app_interrupted(const char *verb);
 

@@ -46,22 +46,14 @@ static void on_tstp(int sig)
     int e = errno;
     bhl_keyboard_suspend(kb_active);
     /* stop for real: the default action, unblocked (a handler runs with its signal blocked) */
-    struct sigaction dfl;
-    memset(&dfl, 0, sizeof dfl);
-    dfl.sa_handler = SIG_DFL;
-    sigemptyset(&dfl.sa_mask);
-    sigaction(SIGTSTP, &dfl, NULL);
+    app_handle(SIGTSTP, SIG_DFL);
     sigset_t un;
     sigemptyset(&un);
     sigaddset(&un, SIGTSTP);
     sigprocmask(SIG_UNBLOCK, &un, NULL);
     raise(SIGTSTP);
     /* continued (fg): raw again, and caught again */
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_tstp;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGTSTP, &sa, NULL);
+    app_handle(SIGTSTP, on_tstp);
     bhl_keyboard_resume(kb_active);
     errno = e;
 }
@@ -77,15 +69,9 @@ static void on_cont(int sig)
 static void keyboard_signals(bhl_keyboard *k)
 {
     kb_active = k;
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sigemptyset(&sa.sa_mask);
-    sa.sa_handler = on_quit;
-    sigaction(SIGQUIT, &sa, NULL);
-    sa.sa_handler = on_tstp;
-    sigaction(SIGTSTP, &sa, NULL);
-    sa.sa_handler = on_cont;
-    sigaction(SIGCONT, &sa, NULL);
+    app_handle(SIGQUIT, on_quit);
+    app_handle(SIGTSTP, on_tstp);
+    app_handle(SIGCONT, on_cont);
 }
 
 static void keyboard_close(bhl_keyboard *k)
@@ -97,13 +83,9 @@ static void keyboard_close(bhl_keyboard *k)
     sigaddset(&s, SIGTSTP);
     sigaddset(&s, SIGCONT);
     sigprocmask(SIG_BLOCK, &s, &old);
-    struct sigaction dfl;
-    memset(&dfl, 0, sizeof dfl);
-    dfl.sa_handler = SIG_DFL;
-    sigemptyset(&dfl.sa_mask);
-    sigaction(SIGTSTP, &dfl, NULL);
-    sigaction(SIGCONT, &dfl, NULL);
-    sigaction(SIGQUIT, &dfl, NULL);
+    app_handle(SIGTSTP, SIG_DFL);
+    app_handle(SIGCONT, SIG_DFL);
+    app_handle(SIGQUIT, SIG_DFL);
     kb_active = NULL;
     bhl_keyboard_close(k);
     sigprocmask(SIG_SETMASK, &old, NULL);

@@ -19,18 +19,23 @@ static void on_signal(int sig)
     app_stop = 1;
 }
 
-void app_catch_signals(void)
+void app_handle(int sig, void (*fn)(int))
 {
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
+    sa.sa_handler = fn;
     sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
+    sigaction(sig, &sa, NULL);
+}
+
+void app_catch_signals(void)
+{
+    app_handle(SIGINT, on_signal);
+    app_handle(SIGTERM, on_signal);
     /* a SIGHUP ignored by whoever started us (nohup) stays ignored */
     struct sigaction old;
     if (sigaction(SIGHUP, NULL, &old) == 0 && old.sa_handler != SIG_IGN)
-        sigaction(SIGHUP, &sa, NULL);
+        app_handle(SIGHUP, on_signal);
 }
 
 int app_stderr_tty(void)

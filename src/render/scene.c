@@ -258,6 +258,47 @@ static void camera_basis(const double d[3], const double up[3], double s[3], dou
     v3_cross(s, f, u);
 }
 
+/* the automatic framing's camera axes: d from the target toward the eye, s right, u up; the
+ * tangents of the half angles, and the fraction of them the envelope may take */
+typedef struct framing {
+    double d[3], s[3], u[3];
+    double tx, ty, m;
+} framing;
+
+/* the distance from the target along d at which every corner fits the frame less the margin */
+static double fit_distance(const framing *fr, const double corners[8][3], const double target[3])
+{
+    double dist = 0;
+    for (int i = 0; i < 8; i++) {
+        double r[3];
+        v3_sub(corners[i], target, r);
+        double along = v3_dot(r, fr->d);
+        double need_x = along + fabs(v3_dot(r, fr->s)) / (fr->m * fr->tx);
+        double need_y = along + fabs(v3_dot(r, fr->u)) / (fr->m * fr->ty);
+        if (need_x > dist) dist = need_x;
+        if (need_y > dist) dist = need_y;
+    }
+    return dist;
+}
+
+/* the target moved so that the corners' projection at that distance is centred */
+static void recentre(const framing *fr, const double corners[8][3], double dist, double target[3])
+{
+    double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    for (int i = 0; i < 8; i++) {
+        double r[3];
+        v3_sub(corners[i], target, r);
+        double depth = dist - v3_dot(r, fr->d);
+        double x = v3_dot(r, fr->s) / (depth * fr->tx), y = v3_dot(r, fr->u) / (depth * fr->ty);
+        if (x < lo[0]) lo[0] = x;
+        if (x > hi[0]) hi[0] = x;
+        if (y < lo[1]) lo[1] = y;
+        if (y > hi[1]) hi[1] = y;
+    }
+    double cx = 0.5 * (lo[0] + hi[0]) * dist * fr->tx, cy = 0.5 * (lo[1] + hi[1]) * dist * fr->ty;
+    for (int k = 0; k < 3; k++) target[k] += cx * fr->s[k] + cy * fr->u[k];
+}
+
 void bhl_camera_from_view(const bhl_view *v, const double box_min[3], const double box_max[3],
                           double aspect, bhl_camera *cam)
 {
@@ -276,54 +317,22 @@ void bhl_camera_from_view(const bhl_view *v, const double box_min[3], const doub
         /* look from the view's direction at the envelope's centre, then alternately shift the
          * target so the projected envelope is centred and back off until every corner lies
          * inside the frame less the margin */
-        double d[3], s[3], u[3], up[3] = {0, 1, 0};
-        v3_from_angles(v->azimuth_deg * DEG, v->elevation_deg * DEG, d);
-        camera_basis(d, up, s, u);
-        double ty = tan(cam->fovy / 2.0), tx = ty * aspect, m = 1.0 - v->margin;
+        framing fr;
+        double up[3] = {0, 1, 0};
+        v3_from_angles(v->azimuth_deg * DEG, v->elevation_deg * DEG, fr.d);
+        camera_basis(fr.d, up, fr.s, fr.u);
+        fr.ty = tan(cam->fovy / 2.0);
+        fr.tx = fr.ty * aspect;
+        fr.m = 1.0 - v->margin;
         double target[3];
         for (int k = 0; k < 3; k++) target[k] = 0.5 * (box_min[k] + box_max[k]);
-        double dist = 0;
-        for (int pass = 0; pass < FRAME_PASSES; pass++) {
-            /* distance at which every corner fits */
-            dist = 0;
-            for (int i = 0; i < 8; i++) {
-                double r[3];
-                v3_sub(corners[i], target, r);
-                double along = v3_dot(r, d);
-                double need_x = along + fabs(v3_dot(r, s)) / (m * tx);
-                double need_y = along + fabs(v3_dot(r, u)) / (m * ty);
-                if (need_x > dist) dist = need_x;
-                if (need_y > dist) dist = need_y;
-            }
-            /* projected extent of the corners at that distance -> recentre */
-            double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
-            for (int i = 0; i < 8; i++) {
-                double r[3];
-                v3_sub(corners[i], target, r);
-                double depth = dist - v3_dot(r, d);
-                double x = v3_dot(r, s) / (depth * tx), y = v3_dot(r, u) / (depth * ty);
-                if (x < lo[0]) lo[0] = x;
-                if (x > hi[0]) hi[0] = x;
-                if (y < lo[1]) lo[1] = y;
-                if (y > hi[1]) hi[1] = y;
-            }
-            double cx = 0.5 * (lo[0] + hi[0]) * dist * tx, cy = 0.5 * (lo[1] + hi[1]) * dist * ty;
-            for (int k = 0; k < 3; k++) target[k] += cx * s[k] + cy * u[k];
-        }
+        for (int pass = 0; pass < FRAME_PASSES; pass++)
+            recentre(&fr, corners, fit_distance(&fr, corners, target), target);
         /* the final distance for the final target */
-        dist = 0;
-        for (int i = 0; i < 8; i++) {
-            double r[3];
-            v3_sub(corners[i], target, r);
-            double along = v3_dot(r, d);
-            double need_x = along + fabs(v3_dot(r, s)) / (m * tx);
-            double need_y = along + fabs(v3_dot(r, u)) / (m * ty);
-            if (need_x > dist) dist = need_x;
-            if (need_y > dist) dist = need_y;
-        }
+        double dist = fit_distance(&fr, corners, target);
         for (int k = 0; k < 3; k++) {
             cam->target[k] = target[k];
-            cam->eye[k] = target[k] + dist * d[k];
+            cam->eye[k] = target[k] + dist * fr.d[k];
             cam->up[k] = up[k];
         }
     }
