@@ -111,15 +111,15 @@ static void load_cushion(bhl_jobj *parent, const char *key, double stroke, bhl_c
     if (!bhl_jobj_has(parent, key) || bhl_jobj_object(parent, key, &o)) return;
     bhl_jobj_pbool(&o, "enabled", &c->enabled);
     if (c->enabled) {
-        bhl_jobj_pnum(&o, "length_mm", MM, BHL_POSITIVE(1000), &c->length);
-        bhl_jobj_pnum(&o, "port_area_mm2", MM2, BHL_POSITIVE(1e5), &c->port_area);
-        bhl_jobj_pnum(&o, "entry_length_mm", MM, BHL_POSITIVE(1000), &c->entry_length);
-        bhl_jobj_pnum(&o, "entry_area_mm2", MM2, BHL_POSITIVE(1e5), &c->entry_area);
-        bhl_jobj_pnum(&o, "end_area_mm2", MM2, BHL_POSITIVE(1e5), &c->end_area);
+        bhl_jobj_pnum(&o, "length_mm", BHL_M_PER_MM, BHL_POSITIVE(1000), &c->length);
+        bhl_jobj_pnum(&o, "port_area_mm2", BHL_M2_PER_MM2, BHL_POSITIVE(1e5), &c->port_area);
+        bhl_jobj_pnum(&o, "entry_length_mm", BHL_M_PER_MM, BHL_POSITIVE(1000), &c->entry_length);
+        bhl_jobj_pnum(&o, "entry_area_mm2", BHL_M2_PER_MM2, BHL_POSITIVE(1e5), &c->entry_area);
+        bhl_jobj_pnum(&o, "end_area_mm2", BHL_M2_PER_MM2, BHL_POSITIVE(1e5), &c->end_area);
         load_pvalve(&o, "check", &c->check);
         if (!bhl_jreader_failed(o.r) && !(c->length < 0.5 * stroke))
             bhl_jobj_fail(&o, "length_mm", "must be shorter than half the stroke (%g mm)",
-                          0.5 * stroke / MM);
+                          0.5 * stroke / BHL_M_PER_MM);
         if (!bhl_jreader_failed(o.r) && !(c->entry_length < c->length))
             bhl_jobj_fail(&o, "entry_length_mm", "must be shorter than length_mm");
         if (!bhl_jreader_failed(o.r) && !(c->entry_area <= c->port_area))
