@@ -115,12 +115,20 @@ static void tube_z(mesh *m, double cx, double cy, double r_out, double r_in, dou
         disc_z(m, cx, cy, r_out, z0, z1);
         return;
     }
+    /* the ring's directions once: the last segment ends on the first one's vertices exactly
+     * (2 pi (i + 1) / n at i = n - 1 gives sin = -2.4e-16, not 0: an open seam) */
+    double c[CIRCLE_SEG], sn[CIRCLE_SEG];
     for (int i = 0; i < CIRCLE_SEG; i++) {
-        double a = 2 * M_PI * i / CIRCLE_SEG, b = 2 * M_PI * (i + 1) / CIRCLE_SEG;
-        double o0[2] = {cx + r_out * cos(a), cy + r_out * sin(a)};
-        double o1[2] = {cx + r_out * cos(b), cy + r_out * sin(b)};
-        double i0[2] = {cx + r_in * cos(a), cy + r_in * sin(a)};
-        double i1[2] = {cx + r_in * cos(b), cy + r_in * sin(b)};
+        double a = 2 * M_PI * i / CIRCLE_SEG;
+        c[i] = cos(a);
+        sn[i] = sin(a);
+    }
+    for (int i = 0; i < CIRCLE_SEG; i++) {
+        int j = (i + 1) % CIRCLE_SEG;
+        double o0[2] = {cx + r_out * c[i], cy + r_out * sn[i]};
+        double o1[2] = {cx + r_out * c[j], cy + r_out * sn[j]};
+        double i0[2] = {cx + r_in * c[i], cy + r_in * sn[i]};
+        double i1[2] = {cx + r_in * c[j], cy + r_in * sn[j]};
         /* outer wall, inner wall (facing the axis), both end rings */
         double A[3] = {o0[0], o0[1], z0}, B[3] = {o1[0], o1[1], z0}, C[3] = {o1[0], o1[1], z1},
                D[3] = {o0[0], o0[1], z1};

@@ -15,3 +15,6 @@ add_test(NAME meshgen_reproducible
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/meshgen_work -P
                  ${CMAKE_CURRENT_SOURCE_DIR}/meshgen_reproducible.cmake)
 set_tests_properties(meshgen_reproducible PROPERTIES LABELS physics)
+# every committed mesh is a closed surface (each edge walked once each way, exact float bits)
+file(GLOB BHL_STL_FILES ${PROJECT_SOURCE_DIR}/assets/stl/*.stl)
+bhl_test(test_mesh_closed SOURCES test_mesh_closed.c LABELS physics ARGS ${BHL_STL_FILES})
