@@ -2,6 +2,7 @@
 #include "app/app.h"
 #include "app/opts.h"
 
+#include "bhl/checkpoint.h"
 #include "bhl/run.h"
 #include "bhl/scenario.h"
 #include "bhl/sim.h"

@@ -8,9 +8,10 @@
  * corpora. */
 #include "fuzz.h"
 
+#include "bhl/checkpoint.h"
 #include "bhl/net.h"
 #include "bhl/sim.h"
-#include "net/recording.h"
+#include "session/recording.h"
 
 #include <dirent.h>
 #include <stdio.h>

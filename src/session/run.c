@@ -2,12 +2,13 @@
  * output directory swapped into place only on success */
 #include "bhl/run.h"
 
+#include "bhl/checkpoint.h"
 #include "bhl/kin.h"
 #include "common/out.h"
 #include "common/util.h"
-#include "net/metrics.h"
-#include "sim/checkpoint.h"
-#include "sim/outputs.h"
+#include "session/metrics.h"
+#include "session/checkpoint.h"
+#include "session/outputs.h"
 
 #include <errno.h>
 #include <math.h>
