@@ -2,6 +2,7 @@
 #include "app/app.h"
 
 #include "bhl/net.h"
+#include "net/drive.h"
 #include "net/joystick.h"
 
 #include <errno.h>
@@ -201,9 +202,12 @@ int cmd_joystick(int argc, char **argv)
         return APP_IO;
     }
     if (key_file) bhl_client_set_key(c, key);
-    int rc = bhl_bridge_run(c, j, k, rate, show, NULL, &app_stop);
+    /* the server gone after it answered: the same silence as drive's (bhl_drive_default_opts) */
+    int rc = bhl_bridge_run(c, j, k, rate, bhl_drive_default_opts().lost_timeout_s, show, NULL,
+                            &app_stop, err, sizeof err);
     keyboard_close(k);
     fputc('\n', stderr);
+    if (rc == BHL_EIO) fprintf(stderr, "bhlsim %s\n", err);
     bhl_joystick_close(j);
     bhl_client_close(c);
     return rc == BHL_OK || rc == BHL_EINTR ? APP_OK : APP_IO;

@@ -305,21 +305,30 @@ static double now_s(void)
 }
 
 int bhl_bridge_run(bhl_client *c, bhl_joystick *j, bhl_keyboard *k, double rate_hz,
-                   bhl_bridge_fn fn, void *ctx, volatile sig_atomic_t *stop)
+                   double lost_timeout_s, bhl_bridge_fn fn, void *ctx, volatile sig_atomic_t *stop,
+                   char *err, size_t errlen)
 {
-    if ((!j && !k) || !(rate_hz > 0 && rate_hz <= 1000)) return BHL_EINVAL;
+    if ((!j && !k) || !(rate_hz > 0 && rate_hz <= 1000) || !(lost_timeout_s > 0)) {
+        snprintf(err, errlen, "joystick: bad bridge options");
+        return BHL_EINVAL;
+    }
     bhl_hands h;
     memset(&h, 0, sizeof h);
     bhl_state_msg st;
     int have_state = 0;
-    double period = 1.0 / rate_hz, next = now_s();
+    double period = 1.0 / rate_hz, next = now_s(), last_state = 0;
     for (;;) {
         if (stop && *stop) return BHL_EINTR;
         if (k) bhl_keyboard_poll(k, &h);
-        if (j && bhl_joystick_poll(j, &h) != 0) return BHL_EIO;
-        if (h.quit) break;
-        if (bhl_client_send(c, h.lift, h.bucket, h.throttle, bhl_hands_buttons(&h)) != BHL_OK)
+        if (j && bhl_joystick_poll(j, &h) != 0) {
+            snprintf(err, errlen, "joystick: the device went away");
             return BHL_EIO;
+        }
+        if (h.quit) break;
+        if (bhl_client_send(c, h.lift, h.bucket, h.throttle, bhl_hands_buttons(&h)) != BHL_OK) {
+            snprintf(err, errlen, "joystick: socket error talking to the server");
+            return BHL_EIO;
+        }
         next += period;
         /* a reset key is a tap: RESET in one datagram (the server sees its edge) */
         if (k && k->tapped) {
@@ -333,8 +342,16 @@ int bhl_bridge_run(bhl_client *c, bhl_joystick *j, bhl_keyboard *k, double rate_
             if (bhl_client_recv(c, &m, left > 0 ? left : 0) != 1) break;
             st = m;
             have_state = 1;
+            last_state = now_s();
         }
         if (fn) fn(ctx, &h, have_state ? &st : NULL);
+        /* the server that answered has stopped answering: the machine is no longer driven */
+        double quiet = now_s() - last_state;
+        if (have_state && quiet > lost_timeout_s) {
+            snprintf(err, errlen, "joystick: the server stopped answering: no state for %.1f s",
+                     quiet);
+            return BHL_EIO;
+        }
     }
     /* leave the machine at rest */
     bhl_client_send(c, 0, 0, 0, 0);

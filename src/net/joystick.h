@@ -83,9 +83,12 @@ void bhl_keyboard_poll(bhl_keyboard *k, bhl_hands *h);
 /* called at every tick with the hands and the newest state (NULL before the first) */
 typedef void (*bhl_bridge_fn)(void *ctx, const bhl_hands *h, const bhl_state_msg *st);
 
-/* send the hands at rate_hz until q, *stop, or the device goes away: BHL_OK, BHL_EINTR or
- * BHL_EIO; j or k may be NULL (not both) */
+/* send the hands at rate_hz until q, *stop, the device goes away or the server does: BHL_OK,
+ * BHL_EINTR or BHL_EIO (err says which); j or k may be NULL (not both).  The server is gone
+ * when, after its first state, no state came for lost_timeout_s (before the first state the
+ * bridge waits: the operator may start it before the server) */
 int bhl_bridge_run(bhl_client *c, bhl_joystick *j, bhl_keyboard *k, double rate_hz,
-                   bhl_bridge_fn fn, void *ctx, volatile sig_atomic_t *stop);
+                   double lost_timeout_s, bhl_bridge_fn fn, void *ctx, volatile sig_atomic_t *stop,
+                   char *err, size_t errlen);
 
 #endif

@@ -2,7 +2,8 @@
  * out.  Each case runs it on a pseudo-terminal under a small job-control shell (the child of
  * forkpty: it gives the terminal to bhlsim's process group, as a shell does, and looks at the
  * terminal when bhlsim stops and when it ends): q, ^C, ^\, ^Z then fg then q, SIGHUP, SIGTERM,
- * and an error path (the server cannot be reached).  After each, the terminal is in the mode it
+ * an error path (the server cannot be reached) and a real server killed under it (exit 4, as
+ * drive: the server that answered stopped answering).  After each, the terminal is in the mode it
  * was in before (ICANON and ECHO on) and the shared stdin is blocking again; while stopped by
  * ^Z it is too, and bhlsim is raw again after fg. */
 #include "check.h"
@@ -24,6 +25,7 @@
 #include <unistd.h>
 
 static const char *bhlsim;
+static pid_t server_pid; /* the real server of the "server gone" case */
 
 /* the terminal's state as the shell sees it: "canon=1 echo=1 nonblock=0" */
 static void tty_state(char *buf, size_t n)
@@ -159,6 +161,12 @@ static void one_case(const char *name, const char *to, const char *key, int sig,
         CHECK(write(master, "q", 1) == 1);
     } else if (key && key[0]) {
         CHECK(write(master, key, strlen(key)) == (ssize_t)strlen(key));
+    } else if (sig < 0 && server_pid > 0) {
+        /* states flow for a while, then the server dies under the bridge */
+        read_until(master, &o, NULL, 0.8);
+        kill(server_pid, -sig);
+        waitpid(server_pid, NULL, 0);
+        server_pid = 0;
     } else if (sig && pid > 0) {
         kill((pid_t)pid, sig);
     }
@@ -173,6 +181,54 @@ static void one_case(const char *name, const char *to, const char *key, int sig,
     waitpid(sh, &st, 0);
     close(master);
     if (ok && stopped_ok) printf("  %s: terminal restored (exit %d)\n", name, want_exit);
+}
+
+/* bhlsim serve on a free loopback port (it says which on stderr): "127.0.0.1:PORT" in to */
+static int start_server(char *to, size_t n)
+{
+    int fd[2];
+    if (pipe(fd) != 0) return 0;
+    pid_t pid = fork();
+    if (pid == 0) {
+        dup2(fd[1], 2);
+        close(fd[0]);
+        close(fd[1]);
+        int null = open("/dev/null", O_RDWR);
+        if (null >= 0) dup2(null, 0), dup2(null, 1);
+        char *argv[] = {(char *)bhlsim, "serve", "--port", "0", "--duration", "60", NULL};
+        execv(bhlsim, argv);
+        _exit(127);
+    }
+    close(fd[1]);
+    server_pid = pid;
+    char buf[4096];
+    size_t len = 0;
+    for (int i = 0; i < 500 && len + 1 < sizeof buf; i++) {
+        struct pollfd p = {fd[0], POLLIN, 0};
+        if (poll(&p, 1, 20) <= 0) continue;
+        ssize_t r = read(fd[0], buf + len, sizeof buf - 1 - len);
+        if (r <= 0) break;
+        len += (size_t)r;
+        buf[len] = 0;
+        const char *at = strstr(buf, " on udp ");
+        int port = 0;
+        if (at && sscanf(at, " on udp %*[0-9.]:%d,", &port) == 1 && port > 0) {
+            snprintf(to, n, "127.0.0.1:%d", port);
+            /* the rest of its log goes nowhere: a full pipe must not stall the server */
+            if (fork() == 0) {
+                while (read(fd[0], buf, sizeof buf) > 0) {
+                }
+                _exit(0);
+            }
+            close(fd[0]);
+            return 1;
+        }
+    }
+    buf[len] = 0;
+    fprintf(stderr, "serve did not start: %s\n", buf);
+    CHECK(0);
+    close(fd[0]);
+    return 0;
 }
 
 int main(int argc, char **argv)
@@ -203,6 +259,13 @@ int main(int argc, char **argv)
     one_case("SIGHUP", to, NULL, SIGHUP, 0);
     one_case("SIGTERM", to, NULL, SIGTERM, 0);
     one_case("error (server unreachable)", unreachable, "", 0, 4);
+    /* a real server, killed while the bridge drives it: exit 4, the terminal back */
+    char real[64];
+    if (start_server(real, sizeof real)) one_case("server gone (SIGKILL)", real, NULL, -SIGKILL, 4);
+    if (server_pid > 0) {
+        kill(server_pid, SIGKILL);
+        waitpid(server_pid, NULL, 0);
+    }
     close(s);
     return CHECK_DONE();
 }
