@@ -1,5 +1,6 @@
 /* cmd_check.c: bhlsim check MACHINE */
 #include "app/app.h"
+#include "app/opts.h"
 
 #include "bhl/hydraulics.h"
 #include "bhl/kin.h"
@@ -8,17 +9,13 @@
 #include <math.h>
 #include <stdio.h>
 
-static void help(FILE *f)
-{
-    fputs("usage: bhlsim check MACHINE\n"
-          "\n"
-          "Validates a machine description and prints what follows from it: provenance counts,\n"
-          "mass properties of every body, degrees of freedom, the static cylinder forces and pin\n"
-          "loads at the initial position, and the design loads (thesis eq. 5.1-5.3: the lift\n"
-          "cylinder fully extended at system pressure).\n"
-          "exit codes: 0 valid, 2 invalid (one line: FILE: key.path: reason)\n",
-          f);
-}
+static const char ABOUT[] =
+    "Validates a machine description and prints what follows from it: provenance counts,\n"
+    "mass properties of every body, degrees of freedom, the static cylinder forces and pin\n"
+    "loads at the initial position, and the design loads (thesis eq. 5.1-5.3: the lift\n"
+    "cylinder fully extended at system pressure).\n";
+
+static const char NOTES[] = "exit codes: 0 valid, 2 invalid (one line: FILE: key.path: reason)\n";
 
 static void print_pins(const bhl_model *m, const bhl_statics *s)
 {
@@ -33,16 +30,18 @@ static void print_pins(const bhl_model *m, const bhl_statics *s)
 
 int cmd_check(int argc, char **argv)
 {
-    if (argc < 2 || app_is(argv[1], "--help") || app_is(argv[1], "-h")) {
-        help(argc < 2 ? stderr : stdout);
-        return argc < 2 ? APP_USAGE : APP_OK;
-    }
-    if (argc > 2) {
-        fprintf(stderr, "bhlsim check: one machine at a time\n");
-        return APP_USAGE;
-    }
+    const char *path = NULL;
+    const app_cli cli = {.verb = "check",
+                         .args = "MACHINE",
+                         .noun = "machine",
+                         .arg = &path,
+                         .arg_required = 1,
+                         .about = ABOUT,
+                         .notes = NOTES};
+    int code;
+    if (!app_parse(&cli, argc, argv, &code)) return code;
     char err[1024];
-    bhl_model *m = bhl_model_load(argv[1], err, sizeof err);
+    bhl_model *m = bhl_model_load(path, err, sizeof err);
     if (!m) {
         fprintf(stderr, "%s\n", err);
         return APP_USAGE;
@@ -51,7 +50,7 @@ int cmd_check(int argc, char **argv)
         bhl_model_free(m);
         return APP_INTR;
     }
-    printf("%s: valid (%s)\n", argv[1], m->name);
+    printf("%s: valid (%s)\n", path, m->name);
     printf("  sha256 %s\n", m->sha256);
     printf("  parameters: %d stated in the thesis [T], %d derived [D], %d estimated [E]\n",
            m->n_tagged[0], m->n_tagged[1], m->n_tagged[2]);
@@ -63,7 +62,8 @@ int cmd_check(int argc, char **argv)
     for (int i = 0; i < me->n_bodies; i++) {
         const bhl_body *b = &me->bodies[i];
         printf("  %-14s %9.2f %10.1f %10.1f %8.2f %10.3f%s\n", b->name, b->mass, b->cog[0] * 1e3,
-               b->cog[1] * 1e3, b->angle * 180 / M_PI, b->inertia[2], b->mirrored ? "  (pair)" : "");
+               b->cog[1] * 1e3, b->angle * 180 / M_PI, b->inertia[2],
+               b->mirrored ? "  (pair)" : "");
         total += b->mass;
     }
     printf("  %-14s %9.2f\n", "total", total);
@@ -78,19 +78,18 @@ int cmd_check(int argc, char **argv)
                s.f_lift / m->hyd.lift.area_head / 1e5, s.f_bucket / 1e3);
         print_pins(m, &s);
     } else {
-        fprintf(stderr, "%s: statics: %s\n", argv[1], err);
+        fprintf(stderr, "%s: statics: %s\n", path, err);
         rc = APP_USAGE;
     }
     bhl_relief_point rp;
     if (rc == APP_OK && bhl_relief_operating_point(m, &rp) == 0 &&
         bhl_kin_solve(m, m->hyd.lift.stroke, me->bucket.initial_extension, NULL, poses, err,
                       sizeof err) == 0 &&
-        bhl_kin_statics_design(m, poses, 0.0, me->design_pressure * m->hyd.lift.area_head, &s,
-                               err, sizeof err) == 0) {
+        bhl_kin_statics_design(m, poses, 0.0, me->design_pressure * m->hyd.lift.area_head, &s, err,
+                               sizeof err) == 0) {
         printf("\nrelief operating point: %.2f bar at the valve, %.2f bar at the pump, %.0f rpm, "
                "%.1f N m, %.1f l/min\n",
-               rp.p_inlet / 1e5, rp.p_pump / 1e5, rp.speed * 30 / M_PI, rp.torque,
-               rp.flow * 60000);
+               rp.p_inlet / 1e5, rp.p_pump / 1e5, rp.speed * 30 / M_PI, rp.torque, rp.flow * 60000);
         printf("design case (eq. 5.1-5.3): lift cylinder fully extended at %.1f bar = %.1f kN, "
                "holding %.1f kN at the bucket\n",
                me->design_pressure / 1e5, me->design_pressure * m->hyd.lift.area_head / 1e3,

@@ -119,6 +119,47 @@ void bhl_mat4_apply(const double m[16], const double p[4], double out[4])
     memcpy(out, t, sizeof t);
 }
 
+int bhl_mat4_invert(const double m[16], double inv[16])
+{
+    double t[16];
+    t[0] = m[5] * m[10] * m[15] - m[5] * m[11] * m[14] - m[9] * m[6] * m[15] + m[9] * m[7] * m[14] +
+           m[13] * m[6] * m[11] - m[13] * m[7] * m[10];
+    t[4] = -m[4] * m[10] * m[15] + m[4] * m[11] * m[14] + m[8] * m[6] * m[15] -
+           m[8] * m[7] * m[14] - m[12] * m[6] * m[11] + m[12] * m[7] * m[10];
+    t[8] = m[4] * m[9] * m[15] - m[4] * m[11] * m[13] - m[8] * m[5] * m[15] + m[8] * m[7] * m[13] +
+           m[12] * m[5] * m[11] - m[12] * m[7] * m[9];
+    t[12] = -m[4] * m[9] * m[14] + m[4] * m[10] * m[13] + m[8] * m[5] * m[14] -
+            m[8] * m[6] * m[13] - m[12] * m[5] * m[10] + m[12] * m[6] * m[9];
+    t[1] = -m[1] * m[10] * m[15] + m[1] * m[11] * m[14] + m[9] * m[2] * m[15] -
+           m[9] * m[3] * m[14] - m[13] * m[2] * m[11] + m[13] * m[3] * m[10];
+    t[5] = m[0] * m[10] * m[15] - m[0] * m[11] * m[14] - m[8] * m[2] * m[15] + m[8] * m[3] * m[14] +
+           m[12] * m[2] * m[11] - m[12] * m[3] * m[10];
+    t[9] = -m[0] * m[9] * m[15] + m[0] * m[11] * m[13] + m[8] * m[1] * m[15] - m[8] * m[3] * m[13] -
+           m[12] * m[1] * m[11] + m[12] * m[3] * m[9];
+    t[13] = m[0] * m[9] * m[14] - m[0] * m[10] * m[13] - m[8] * m[1] * m[14] + m[8] * m[2] * m[13] +
+            m[12] * m[1] * m[10] - m[12] * m[2] * m[9];
+    t[2] = m[1] * m[6] * m[15] - m[1] * m[7] * m[14] - m[5] * m[2] * m[15] + m[5] * m[3] * m[14] +
+           m[13] * m[2] * m[7] - m[13] * m[3] * m[6];
+    t[6] = -m[0] * m[6] * m[15] + m[0] * m[7] * m[14] + m[4] * m[2] * m[15] - m[4] * m[3] * m[14] -
+           m[12] * m[2] * m[7] + m[12] * m[3] * m[6];
+    t[10] = m[0] * m[5] * m[15] - m[0] * m[7] * m[13] - m[4] * m[1] * m[15] + m[4] * m[3] * m[13] +
+            m[12] * m[1] * m[7] - m[12] * m[3] * m[5];
+    t[14] = -m[0] * m[5] * m[14] + m[0] * m[6] * m[13] + m[4] * m[1] * m[14] - m[4] * m[2] * m[13] -
+            m[12] * m[1] * m[6] + m[12] * m[2] * m[5];
+    t[3] = -m[1] * m[6] * m[11] + m[1] * m[7] * m[10] + m[5] * m[2] * m[11] - m[5] * m[3] * m[10] -
+           m[9] * m[2] * m[7] + m[9] * m[3] * m[6];
+    t[7] = m[0] * m[6] * m[11] - m[0] * m[7] * m[10] - m[4] * m[2] * m[11] + m[4] * m[3] * m[10] +
+           m[8] * m[2] * m[7] - m[8] * m[3] * m[6];
+    t[11] = -m[0] * m[5] * m[11] + m[0] * m[7] * m[9] + m[4] * m[1] * m[11] - m[4] * m[3] * m[9] -
+            m[8] * m[1] * m[7] + m[8] * m[3] * m[5];
+    t[15] = m[0] * m[5] * m[10] - m[0] * m[6] * m[9] - m[4] * m[1] * m[10] + m[4] * m[2] * m[9] +
+            m[8] * m[1] * m[6] - m[8] * m[2] * m[5];
+    double det = m[0] * t[0] + m[1] * t[4] + m[2] * t[8] + m[3] * t[12];
+    if (det == 0) return 0;
+    for (int i = 0; i < 16; i++) inv[i] = t[i] / det;
+    return 1;
+}
+
 float bhl_srgb_to_linear(double c)
 {
     if (c <= 0.04045) return (float)(c / 12.92);
@@ -217,6 +258,47 @@ static void camera_basis(const double d[3], const double up[3], double s[3], dou
     v3_cross(s, f, u);
 }
 
+/* the automatic framing's camera axes: d from the target toward the eye, s right, u up; the
+ * tangents of the half angles, and the fraction of them the envelope may take */
+typedef struct framing {
+    double d[3], s[3], u[3];
+    double tx, ty, m;
+} framing;
+
+/* the distance from the target along d at which every corner fits the frame less the margin */
+static double fit_distance(const framing *fr, const double corners[8][3], const double target[3])
+{
+    double dist = 0;
+    for (int i = 0; i < 8; i++) {
+        double r[3];
+        v3_sub(corners[i], target, r);
+        double along = v3_dot(r, fr->d);
+        double need_x = along + fabs(v3_dot(r, fr->s)) / (fr->m * fr->tx);
+        double need_y = along + fabs(v3_dot(r, fr->u)) / (fr->m * fr->ty);
+        if (need_x > dist) dist = need_x;
+        if (need_y > dist) dist = need_y;
+    }
+    return dist;
+}
+
+/* the target moved so that the corners' projection at that distance is centred */
+static void recentre(const framing *fr, const double corners[8][3], double dist, double target[3])
+{
+    double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    for (int i = 0; i < 8; i++) {
+        double r[3];
+        v3_sub(corners[i], target, r);
+        double depth = dist - v3_dot(r, fr->d);
+        double x = v3_dot(r, fr->s) / (depth * fr->tx), y = v3_dot(r, fr->u) / (depth * fr->ty);
+        if (x < lo[0]) lo[0] = x;
+        if (x > hi[0]) hi[0] = x;
+        if (y < lo[1]) lo[1] = y;
+        if (y > hi[1]) hi[1] = y;
+    }
+    double cx = 0.5 * (lo[0] + hi[0]) * dist * fr->tx, cy = 0.5 * (lo[1] + hi[1]) * dist * fr->ty;
+    for (int k = 0; k < 3; k++) target[k] += cx * fr->s[k] + cy * fr->u[k];
+}
+
 void bhl_camera_from_view(const bhl_view *v, const double box_min[3], const double box_max[3],
                           double aspect, bhl_camera *cam)
 {
@@ -235,54 +317,22 @@ void bhl_camera_from_view(const bhl_view *v, const double box_min[3], const doub
         /* look from the view's direction at the envelope's centre, then alternately shift the
          * target so the projected envelope is centred and back off until every corner lies
          * inside the frame less the margin */
-        double d[3], s[3], u[3], up[3] = {0, 1, 0};
-        v3_from_angles(v->azimuth_deg * DEG, v->elevation_deg * DEG, d);
-        camera_basis(d, up, s, u);
-        double ty = tan(cam->fovy / 2.0), tx = ty * aspect, m = 1.0 - v->margin;
+        framing fr;
+        double up[3] = {0, 1, 0};
+        v3_from_angles(v->azimuth_deg * DEG, v->elevation_deg * DEG, fr.d);
+        camera_basis(fr.d, up, fr.s, fr.u);
+        fr.ty = tan(cam->fovy / 2.0);
+        fr.tx = fr.ty * aspect;
+        fr.m = 1.0 - v->margin;
         double target[3];
         for (int k = 0; k < 3; k++) target[k] = 0.5 * (box_min[k] + box_max[k]);
-        double dist = 0;
-        for (int pass = 0; pass < FRAME_PASSES; pass++) {
-            /* distance at which every corner fits */
-            dist = 0;
-            for (int i = 0; i < 8; i++) {
-                double r[3];
-                v3_sub(corners[i], target, r);
-                double along = v3_dot(r, d);
-                double need_x = along + fabs(v3_dot(r, s)) / (m * tx);
-                double need_y = along + fabs(v3_dot(r, u)) / (m * ty);
-                if (need_x > dist) dist = need_x;
-                if (need_y > dist) dist = need_y;
-            }
-            /* projected extent of the corners at that distance -> recentre */
-            double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
-            for (int i = 0; i < 8; i++) {
-                double r[3];
-                v3_sub(corners[i], target, r);
-                double depth = dist - v3_dot(r, d);
-                double x = v3_dot(r, s) / (depth * tx), y = v3_dot(r, u) / (depth * ty);
-                if (x < lo[0]) lo[0] = x;
-                if (x > hi[0]) hi[0] = x;
-                if (y < lo[1]) lo[1] = y;
-                if (y > hi[1]) hi[1] = y;
-            }
-            double cx = 0.5 * (lo[0] + hi[0]) * dist * tx, cy = 0.5 * (lo[1] + hi[1]) * dist * ty;
-            for (int k = 0; k < 3; k++) target[k] += cx * s[k] + cy * u[k];
-        }
+        for (int pass = 0; pass < FRAME_PASSES; pass++)
+            recentre(&fr, corners, fit_distance(&fr, corners, target), target);
         /* the final distance for the final target */
-        dist = 0;
-        for (int i = 0; i < 8; i++) {
-            double r[3];
-            v3_sub(corners[i], target, r);
-            double along = v3_dot(r, d);
-            double need_x = along + fabs(v3_dot(r, s)) / (m * tx);
-            double need_y = along + fabs(v3_dot(r, u)) / (m * ty);
-            if (need_x > dist) dist = need_x;
-            if (need_y > dist) dist = need_y;
-        }
+        double dist = fit_distance(&fr, corners, target);
         for (int k = 0; k < 3; k++) {
             cam->target[k] = target[k];
-            cam->eye[k] = target[k] + dist * d[k];
+            cam->eye[k] = target[k] + dist * fr.d[k];
             cam->up[k] = up[k];
         }
     }
@@ -574,4 +624,45 @@ bhl_view bhl_default_view(void)
     v.margin = VIEW_MARGIN;
     v.up[1] = 1.0;
     return v;
+}
+
+int bhl_scene_below_ground(const bhl_scene *s, double tol)
+{
+    for (int i = 0; i < s->n_inst; i++) {
+        const bhl_instance *in = &s->inst[i];
+        if (!s->has_bounds[in->mesh]) return 1;
+        for (int k = 0; k < 8; k++) {
+            double c[4] = {k & 1 ? s->bounds_max[in->mesh][0] : s->bounds_min[in->mesh][0],
+                           k & 2 ? s->bounds_max[in->mesh][1] : s->bounds_min[in->mesh][1],
+                           k & 4 ? s->bounds_max[in->mesh][2] : s->bounds_min[in->mesh][2], 1.0};
+            double w[4];
+            bhl_mat4_apply(in->model, c, w);
+            if (w[1] < s->ground.y - tol) return 1;
+        }
+    }
+    return 0;
+}
+
+int bhl_scene_still(const bhl_scene *a, const bhl_scene *b, double tol)
+{
+    if (a->n_inst != b->n_inst) return 0;
+    if (memcmp(a->materials, b->materials, sizeof b->materials) ||
+        a->n_materials != b->n_materials || memcmp(&a->key, &b->key, sizeof b->key) ||
+        memcmp(&a->fill, &b->fill, sizeof b->fill) ||
+        memcmp(a->ambient_sky, b->ambient_sky, sizeof b->ambient_sky) ||
+        memcmp(a->ambient_ground, b->ambient_ground, sizeof b->ambient_ground) ||
+        memcmp(&a->shadow, &b->shadow, sizeof b->shadow) ||
+        memcmp(a->viewproj, b->viewproj, sizeof b->viewproj) ||
+        memcmp(a->has_bounds, b->has_bounds, sizeof b->has_bounds) ||
+        memcmp(a->bounds_min, b->bounds_min, sizeof b->bounds_min) ||
+        memcmp(a->bounds_max, b->bounds_max, sizeof b->bounds_max))
+        return 0;
+    for (int i = 0; i < b->n_inst; i++) {
+        const bhl_instance *p = &a->inst[i], *q = &b->inst[i];
+        if (p->mesh != q->mesh || p->material != q->material || p->reflected != q->reflected)
+            return 0;
+        for (int k = 0; k < 16; k++)
+            if (fabs(p->model[k] - q->model[k]) > tol) return 0;
+    }
+    return 1;
 }
