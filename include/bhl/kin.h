@@ -60,4 +60,23 @@ int bhl_kin_statics(const bhl_model *m, const bhl_pose *poses, double payload_kg
 int bhl_kin_statics_design(const bhl_model *m, const bhl_pose *poses, double payload_kg,
                            double f_lift, bhl_statics *s, char *err, size_t errlen);
 
+/* The thesis' design case (§5, Table 5.1, eq. 5.1-5.3), the one definition that `run`
+ * (summary.json), `serve` (the metrics' design loads) and `check` report.  Its system pressure
+ * is the machine description's mechanism.payload.design_pressure_bar (thesis: 227 bar, the
+ * pressure of F = P_system A behind Table 5.1's 288.8 kN), never the relief operating point the
+ * circuit's estimated valve laws give (225.6 bar): docs/validation.md. */
+typedef struct bhl_design_case {
+    double p_system;      /* system pressure, Pa */
+    double f_cylinder[2]; /* eq. 5.1, lift and bucket cylinder: p_system x head area, N */
+    bhl_statics s;        /* eq. 5.2-5.3: every pin, the held load (s.extra_load) */
+} bhl_design_case;
+
+/* the cylinders' design forces alone (eq. 5.1): no linkage needed */
+void bhl_kin_design_forces(const bhl_model *m, bhl_design_case *d);
+/* the design case: lift cylinder fully extended at its design force, bucket cylinder at
+ * bucket_ext (m), payload_kg in the bucket; 0, or -1 with the reason (no mechanism, no design
+ * pressure, out of reach, singular) */
+int bhl_kin_design_case(const bhl_model *m, double bucket_ext, double payload_kg,
+                        bhl_design_case *d, char *err, size_t errlen);
+
 #endif

@@ -82,20 +82,17 @@ int cmd_check(int argc, char **argv)
         rc = APP_USAGE;
     }
     bhl_relief_point rp;
+    bhl_design_case dc;
     if (rc == APP_OK && bhl_relief_operating_point(m, &rp) == 0 &&
-        bhl_kin_solve(m, m->hyd.lift.stroke, me->bucket.initial_extension, NULL, poses, err,
-                      sizeof err) == 0 &&
-        bhl_kin_statics_design(m, poses, 0.0, me->design_pressure * m->hyd.lift.area_head, &s,
-                               err, sizeof err) == 0) {
+        bhl_kin_design_case(m, me->bucket.initial_extension, 0.0, &dc, err, sizeof err) == 0) {
         printf("\nrelief operating point: %.2f bar at the valve, %.2f bar at the pump, %.0f rpm, "
                "%.1f N m, %.1f l/min\n",
                rp.p_inlet / 1e5, rp.p_pump / 1e5, rp.speed * 30 / M_PI, rp.torque,
                rp.flow * 60000);
         printf("design case (eq. 5.1-5.3): lift cylinder fully extended at %.1f bar = %.1f kN, "
                "holding %.1f kN at the bucket\n",
-               me->design_pressure / 1e5, me->design_pressure * m->hyd.lift.area_head / 1e3,
-               s.extra_load / 1e3);
-        print_pins(m, &s);
+               dc.p_system / 1e5, dc.f_cylinder[0] / 1e3, dc.s.extra_load / 1e3);
+        print_pins(m, &dc.s);
     }
     bhl_model_free(m);
     return rc;

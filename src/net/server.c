@@ -318,12 +318,12 @@ bhl_server *bhl_server_create(const bhl_model *m, const bhl_machine *mc, const b
         mcfg = *metrics;
     } else {
         bhl_metrics_config_from_model(&mcfg, m, mc->step_s, mc->n_pins);
-        bhl_statics design;
+        bhl_design_case design;
         char why[256];
         if (init && m->mech.n_joints == mc->n_pins &&
-            bhl_metrics_design_case(m, init->bucket_ext, init->payload_kg, &design, why,
-                                    sizeof why) == 0)
-            bhl_metrics_config_design(&mcfg, &design);
+            bhl_kin_design_case(m, init->bucket_ext, init->payload_kg, &design, why,
+                                sizeof why) == 0)
+            bhl_metrics_config_design(&mcfg, &design.s);
     }
     bhl_metrics_init(&s->metrics, &mcfg);
     bhl_hist_init(&s->st.jitter, 1e-6);

@@ -111,7 +111,7 @@ typedef struct bhl_server bhl_server;
 /* bind the socket, open the recording; NULL with a one-line message on error.
  * `init` describes the machine's initial condition for the recording header (required when
  * recording); `metrics` NULL: from the model, with the static design loads of the thesis'
- * design case (bhl_metrics_design_case) when the model has a mechanism and init is given. */
+ * design case (bhl_kin_design_case) when the model has a mechanism and init is given. */
 bhl_server *bhl_server_create(const bhl_model *m, const bhl_machine *mc, const bhl_sim_init *init,
                               const bhl_metrics_config *metrics, const bhl_server_opts *o,
                               char *err, size_t errlen);

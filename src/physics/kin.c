@@ -510,3 +510,30 @@ int bhl_kin_statics_design(const bhl_model *m, const bhl_pose *poses, double pay
 {
     return solve_statics(m, poses, payload_kg, 1, f_lift, s, err, errlen);
 }
+
+void bhl_kin_design_forces(const bhl_model *m, bhl_design_case *d)
+{
+    memset(d, 0, sizeof *d);
+    d->p_system = m->mech.design_pressure;
+    d->f_cylinder[0] = d->p_system * m->hyd.lift.area_head;
+    d->f_cylinder[1] = d->p_system * m->hyd.bucket.area_head;
+}
+
+int bhl_kin_design_case(const bhl_model *m, double bucket_ext, double payload_kg,
+                        bhl_design_case *d, char *err, size_t errlen)
+{
+    bhl_kin_design_forces(m, d);
+    if (m->mech.n_bodies == 0) {
+        snprintf(err, errlen, "no mechanism: no static design loads");
+        return -1;
+    }
+    if (!(d->p_system > 0)) {
+        snprintf(err, errlen, "no design pressure: no static design loads");
+        return -1;
+    }
+    bhl_pose poses[BHL_MAX_BODIES];
+    if (bhl_kin_solve(m, m->hyd.lift.stroke, bucket_ext, NULL, poses, err, errlen) != 0) return -1;
+    return bhl_kin_statics_design(m, poses, payload_kg, d->f_cylinder[0], &d->s, err, errlen) == 0
+               ? 0
+               : -1;
+}

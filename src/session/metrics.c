@@ -32,34 +32,16 @@ void bhl_metrics_config_from_model(bhl_metrics_config *c, const bhl_model *m, do
         memcpy(c->pin_name[i], m->mech.joints[i].name, BHL_NAME_LEN);
         c->pin_skip[i] = m->mech.joints[i].type != BHL_REVOLUTE;
     }
-    /* eq. 5.1: the largest static force a cylinder applies */
-    c->cyl_design_force[0] = m->mech.design_pressure * m->hyd.lift.area_head;
-    c->cyl_design_force[1] = m->mech.design_pressure * m->hyd.bucket.area_head;
+    /* eq. 5.1: the largest static force a cylinder applies (the design case's, kin.h) */
+    bhl_design_case d;
+    bhl_kin_design_forces(m, &d);
+    c->cyl_design_force[0] = d.f_cylinder[0];
+    c->cyl_design_force[1] = d.f_cylinder[1];
 }
 
 void bhl_metrics_config_design(bhl_metrics_config *c, const bhl_statics *s)
 {
     for (int i = 0; i < c->n_pins; i++) c->design_force[i] = hypot(s->pin[i][0], s->pin[i][1]);
-}
-
-int bhl_metrics_design_case(const bhl_model *m, double bucket_ext, double payload_kg,
-                            bhl_statics *s, char *err, size_t errlen)
-{
-    if (m->mech.n_bodies == 0) {
-        snprintf(err, errlen, "no mechanism: no static design loads");
-        return -1;
-    }
-    bhl_pose poses[BHL_MAX_BODIES];
-    if (!(m->mech.design_pressure > 0)) {
-        snprintf(err, errlen, "no design pressure: no static design loads");
-        return -1;
-    }
-    if (bhl_kin_solve(m, m->hyd.lift.stroke, bucket_ext, NULL, poses, err, errlen) != 0) return -1;
-    return bhl_kin_statics_design(m, poses, payload_kg,
-                                  m->mech.design_pressure * m->hyd.lift.area_head, s, err,
-                                  errlen) == 0
-               ? 0
-               : -1;
 }
 
 void bhl_metrics_init(bhl_metrics *mt, const bhl_metrics_config *c)

@@ -52,16 +52,11 @@ typedef struct bhl_metrics_config {
 } bhl_metrics_config;
 
 /* from a model: strokes, fuel, pin names, which joints are pins, the cylinders' design forces
- * (mechanism.payload.design_pressure_bar x head area); no pin design loads yet */
+ * (eq. 5.1, bhl_kin_design_forces); no pin design loads yet */
 void bhl_metrics_config_from_model(bhl_metrics_config *c, const bhl_model *m, double h, int n_pins);
-/* design loads from a statics solution (thesis eq. 5.1-5.3: bhl_kin_statics_design with the
- * lift cylinder fully extended at system pressure): |pin| per joint */
+/* the pins' design loads from the design case (bhl_kin_design_case: its statics): |pin| per
+ * joint */
 void bhl_metrics_config_design(bhl_metrics_config *c, const bhl_statics *s);
-/* that design case for a model: lift cylinder fully extended, its force the system pressure
- * (mechanism.payload.design_pressure_bar) x head area, bucket cylinder at bucket_ext, payload;
- * 0, or -1 with the reason (no mechanism, out of reach) */
-int bhl_metrics_design_case(const bhl_model *m, double bucket_ext, double payload_kg,
-                            bhl_statics *s, char *err, size_t errlen);
 
 typedef struct bhl_metrics_cycle {
     double start;    /* left the low band, s of session time */

@@ -42,8 +42,7 @@ struct bhl_outputs {
     double pin_peak_xy[BHL_MAX_JOINTS][2]; /* the peak's components, thesis frame, N */
     /* static design loads (thesis eq. 5.1-5.3) */
     bhl_relief_point rp;
-    double p_system; /* of the design case, Pa */
-    bhl_statics design;
+    bhl_design_case dc; /* the design case (kin.h); its pressure also when have_design is 0 */
     int have_design;
     bhl_metrics metrics;
 };
@@ -97,21 +96,16 @@ bhl_outputs *bhl_outputs_create(const bhl_model *m, const bhl_scenario *sc, cons
         return NULL;
     }
     setvbuf(o->csv, NULL, _IOFBF, 1 << 16);
-    /* the design case: lift cylinder fully extended, its force system pressure x head area,
-     * bucket cylinder at its initial length, the scenario's payload */
-    bhl_pose poses[BHL_MAX_BODIES];
-    char msg[256];
-    /* system pressure: the machine description's (thesis: 227 bar); the relief operating
+    /* the design case (kin.h: its system pressure the machine description's, thesis 227 bar),
+     * bucket cylinder at its initial length, the scenario's payload; the relief operating
      * point the circuit's laws give is reported beside it */
+    char msg[256];
     if (bhl_relief_operating_point(m, &o->rp) != 0) o->rp.p_inlet = NAN;
-    o->p_system = m->mech.design_pressure;
-    if (bhl_kin_solve(m, m->hyd.lift.stroke, sc->bucket_ext, NULL, poses, msg, sizeof msg) == 0 &&
-        bhl_kin_statics_design(m, poses, sc->payload_kg, o->p_system * m->hyd.lift.area_head,
-                               &o->design, msg, sizeof msg) == 0)
-        o->have_design = 1;
+    o->have_design =
+        bhl_kin_design_case(m, sc->bucket_ext, sc->payload_kg, &o->dc, msg, sizeof msg) == 0;
     bhl_metrics_config mc;
     bhl_metrics_config_from_model(&mc, m, bhl_sim_step_size(sim), m->mech.n_joints);
-    if (o->have_design) bhl_metrics_config_design(&mc, &o->design);
+    if (o->have_design) bhl_metrics_config_design(&mc, &o->dc.s);
     bhl_metrics_init(&o->metrics, &mc);
     /* the first instant: t = 0, or a resumed run's checkpoint time */
     const bhl_mech_output *mo = bhl_sim_out(sim)->mech;
@@ -258,9 +252,9 @@ static int write_summary(bhl_outputs *o, const bhl_run_result *res, const char *
         jnum(f, "%.4f", res->pin_peak_time[i]);
         if (o->have_design) {
             fputs(", \"static_Fx_kN\": ", f);
-            jnum(f, "%.3f", o->design.pin[j][0] / 1e3);
+            jnum(f, "%.3f", o->dc.s.pin[j][0] / 1e3);
             fputs(", \"static_Fy_kN\": ", f);
-            jnum(f, "%.3f", o->design.pin[j][1] / 1e3);
+            jnum(f, "%.3f", o->dc.s.pin[j][1] / 1e3);
         }
         fputc('}', f);
     }
@@ -268,8 +262,7 @@ static int write_summary(bhl_outputs *o, const bhl_run_result *res, const char *
     if (o->have_design) {
         fprintf(f, "  \"design_case\": {\"lift_force_kN\": %.3f, \"held_load_kN\": %.3f, "
                    "\"bucket_force_kN\": %.3f},\n",
-                o->p_system * m->hyd.lift.area_head / 1e3, o->design.extra_load / 1e3,
-                o->design.f_bucket / 1e3);
+                o->dc.f_cylinder[0] / 1e3, o->dc.s.extra_load / 1e3, o->dc.s.f_bucket / 1e3);
     }
     /* operator metrics */
     fputs("  \"metrics\": ", f);
@@ -309,15 +302,15 @@ int bhl_outputs_finish(bhl_outputs *o, bhl_run_result *res, int plots,
     res->max_lift_head_flow = o->max_head_flow;
     res->final_engine_torque = so->hyd->engine_torque;
     res->final_pump_pressure = so->hyd->p[BHL_N_PUMP];
-    res->system_pressure = o->p_system;
+    res->system_pressure = o->dc.p_system;
     res->n_pins = 0;
     for (int j = 0; j < o->m->mech.n_joints; j++) {
         if (!is_pin(o->m, j)) continue;
         int i = res->n_pins++;
         res->pin_joint[i] = j;
-        res->pin_static[i] = o->have_design ? hypot(o->design.pin[j][0], o->design.pin[j][1]) : NAN;
-        res->pin_static_xy[i][0] = o->have_design ? o->design.pin[j][0] : NAN;
-        res->pin_static_xy[i][1] = o->have_design ? o->design.pin[j][1] : NAN;
+        res->pin_static[i] = o->have_design ? hypot(o->dc.s.pin[j][0], o->dc.s.pin[j][1]) : NAN;
+        res->pin_static_xy[i][0] = o->have_design ? o->dc.s.pin[j][0] : NAN;
+        res->pin_static_xy[i][1] = o->have_design ? o->dc.s.pin[j][1] : NAN;
         res->pin_peak[i] = o->pin_peak[j];
         res->pin_peak_time[i] = o->pin_peak_t[j];
         res->pin_peak_xy[i][0] = o->pin_peak_xy[j][0];

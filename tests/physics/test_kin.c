@@ -9,6 +9,7 @@
 #include "check.h"
 
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #define MACHINE BHL_SOURCE_DIR "/assets/machines/hmk102b.json"
@@ -239,6 +240,29 @@ int main(void)
         double f2 = hypot(s.pin[jr][0], s.pin[jr][1]);
         CHECK_REL(f2, f, 0.01);
         CHECK_NEAR(atan2(fabs(s.pin[jr][1]), fabs(s.pin[jr][0])) * 180 / M_PI, 53.0, 2.0);
+
+        /* the one design case run, serve and check report (bhl_kin_design_case): the same
+         * statics, its lift force Table 5.1's F2 (288.8 kN = 227 bar x the head area), the held
+         * load the virtual-work one */
+        bhl_design_case d;
+        CHECK(bhl_kin_design_case(m, eb, pl, &d, err, sizeof err) == 0);
+        CHECK(d.p_system == me->design_pressure);
+        CHECK(d.f_cylinder[0] == f);
+        CHECK(d.f_cylinder[1] == me->design_pressure * m->hyd.bucket.area_head);
+        CHECK_REL(d.f_cylinder[0], 288.8e3, 0.001);
+        CHECK(memcmp(&d.s, &s, sizeof s) == 0);
+        CHECK_REL(d.s.extra_load, W, VW_REL);
+        /* no mechanism, no design pressure: refused with the reason, the forces still set */
+        bhl_model *nm = malloc(sizeof *nm);
+        CHECK(nm != NULL);
+        *nm = *m, nm->mech.n_bodies = 0;
+        CHECK(bhl_kin_design_case(nm, eb, pl, &d, err, sizeof err) == -1 &&
+              strstr(err, "no mechanism"));
+        CHECK(d.f_cylinder[0] == f);
+        *nm = *m, nm->mech.design_pressure = 0;
+        CHECK(bhl_kin_design_case(nm, eb, pl, &d, err, sizeof err) == -1 &&
+              strstr(err, "no design pressure"));
+        free(nm);
     }
     bhl_model_free(m);
     return CHECK_DONE();
