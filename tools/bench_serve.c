@@ -77,6 +77,13 @@ typedef struct runner {
     int rc;
 } runner;
 
+/* the server's session events, as bhlsim serve prints them */
+static void log_stderr(void *ctx, const char *line)
+{
+    (void)ctx;
+    fprintf(stderr, "bhlsim serve: %s\n", line);
+}
+
 static void *run(void *p)
 {
     runner *r = p;
@@ -139,6 +146,7 @@ int main(int argc, char **argv)
     o.spin_s = a.spin_us * 1e-6;
     o.rt_priority = a.rt;
     o.log = 1;
+    o.log_fn = log_stderr;
     bhl_server *srv = bhl_server_create(m, &mc, &init, NULL, &o, err, sizeof err);
     bhl_client *c =
         srv ? bhl_client_open("127.0.0.1", bhl_server_port(srv), err, sizeof err) : NULL;

@@ -10,6 +10,9 @@ Checks, each failure one line "FILE: reason" (exit 1 if any, 0 and a summary oth
   symbols   (--build) every global symbol one object file of a layer library takes from another
             goes the allowed way, and no object files take symbols from each other in a circle
             (that a #include does not show: a header declared in one layer, defined in another)
+  printing  (--build) no object file of a layer library or of the GL module takes one of the C
+            library's ways to the terminal ("print" line: stdout, stderr, printf, puts, perror,
+            ...) unless its layer is allowed to: the library never prints
   targets   (--graphviz, the output of cmake --graphviz; or --cmake, which configures the source
             into a scratch directory with --graphviz first) every link of a layer's target goes
             to a layer it uses, PRIVATE; each Debian library ("lib" lines) is linked by the
@@ -24,7 +27,7 @@ import tempfile
 
 
 def read_table(path):
-    layers, order, only, libs = {}, [], [], []
+    layers, order, only, libs, prints = {}, [], [], [], []
     with open(path) as f:
         for n, line in enumerate(f, 1):
             line = line.split("#", 1)[0].strip()
@@ -45,9 +48,11 @@ def read_table(path):
                 only.append((w[1].strip('"'), w[1][0] == '"', w[2].split(",")))
             elif w[0] == "lib" and len(w) == 3:
                 libs.append((w[1], set(w[2].split(","))))
+            elif w[0] == "print" and len(w) == 3:
+                prints.append((set(w[1].split(",")), set(w[2].split(","))))
             else:
                 sys.exit("%s: not a layer, only or lib line" % where)
-    return layers, order, only, libs
+    return layers, order, only, libs, prints
 
 
 def layer_of_path(rel, layers):
@@ -181,11 +186,15 @@ def check_includes(src, layers, only, errors):
     return n_inc
 
 
-def objects(build, layers):
-    """object files of the layer libraries: {object path: source file relative to src/}"""
+def objects(build, layers, targets=None):
+    """object files of the layer libraries (or of the given {target: layer}): {object path:
+    source file relative to src/}"""
     out = {}
-    for name, l in layers.items():
-        d = os.path.join(build, l["dir"], "CMakeFiles", "bhl_%s.dir" % name)
+    if targets is None:
+        targets = {"bhl_" + n: n for n in layers}
+    for target, name in targets.items():
+        l = layers[name]
+        d = os.path.join(build, l["dir"], "CMakeFiles", "%s.dir" % target)
         if not os.path.isdir(d):
             continue
         for root, _, files in os.walk(d):
@@ -237,6 +246,29 @@ def check_symbols(build, layers, errors):
     return len(objs), n_edges
 
 
+def check_prints(build, layers, prints, errors):
+    """no object file outside the layers a "print" line names takes its symbols"""
+    targets = {"bhl_" + n: n for n in layers}
+    targets["bhl_gl"] = "render"  # the GL module: part of the render layer
+    objs = objects(build, layers, targets)
+    n = 0
+    for o, rel in sorted(objs.items(), key=lambda kv: kv[1]):
+        own = layer_of_path(rel, layers)
+        syms = set()
+        for line in nm(["-u", o]):
+            w = line.split()
+            if w:
+                syms.add(w[0].split("@")[0])
+        for allowed_layers, names in prints:
+            if own in allowed_layers:
+                continue
+            n += 1
+            for s in sorted(syms & names):
+                errors.append("%s: uses %s: only %s may print (tools/layers.txt)" % (
+                    rel, s, ", ".join(sorted(allowed_layers))))
+    return n
+
+
 EDGE = re.compile(r'->\s*"node\d+"\s*\[\s*style\s*=\s*(\w+)\s*\]\s*//\s*(\S+)\s*->\s*(\S+)')
 
 
@@ -283,13 +315,15 @@ def main():
     ap.add_argument("--graphviz")
     ap.add_argument("--cmake")
     a = ap.parse_args()
-    layers, order, only, libs = read_table(os.path.join(a.source, "tools", "layers.txt"))
+    layers, order, only, libs, prints = read_table(os.path.join(a.source, "tools", "layers.txt"))
     errors = []
     n_inc = check_includes(a.source, layers, only, errors)
     said = ["%d layers (%s), %d #include lines" % (len(order), " < ".join(order), n_inc)]
     if a.build:
         n_obj, n_edges = check_symbols(a.build, layers, errors)
         said.append("%d object files, %d uses between them" % (n_obj, n_edges))
+        said.append("%d object files that do not print" % check_prints(a.build, layers, prints,
+                                                                         errors))
     if a.cmake:
         with tempfile.TemporaryDirectory(prefix="bhl-layers-") as tmp:
             dot = os.path.join(tmp, "targets.dot")

@@ -32,11 +32,25 @@ typedef struct bhl_run_hooks {
     int (*finish)(void *user, const char *tmp_dir, const bhl_sim *sim);
 } bhl_run_hooks;
 
+/* how far a run is, for the program to show (the library itself never prints) */
+typedef struct bhl_run_progress {
+    double t, duration;     /* simulated so far, in all, s */
+    double realtime_factor; /* simulated / wall time so far */
+    double left_s;          /* wall time still to go at that rate, s */
+    int end;                /* 0: a report; 1: the last one (stepping done); 2: stepping stopped
+                             * early after reports were made (nothing new: end the display) */
+} bhl_run_progress;
+
+/* called from the first second of wall time on, at most every 0.2 s, and at the end (end 1 or 2
+ * only when a report was made before, or the run took that long) */
+typedef void (*bhl_run_progress_fn)(void *user, const bhl_run_progress *p);
+
 typedef struct bhl_run_opts {
     const char *out_dir;        /* NULL: out/NAME */
     double step;                /* > 0: override the scenario's exchange step, s */
     int plots;                  /* 1: write plots (needs gnuplot) */
-    int progress;               /* 1: progress on stderr */
+    bhl_run_progress_fn progress; /* NULL: no progress reports */
+    void *progress_user;
     int keep_going_without_gnuplot; /* 1: skip the plots (with a note) when gnuplot is missing */
     volatile sig_atomic_t *stop;/* set asynchronously (SIGINT) to interrupt */
     double checkpoint_at;       /* >= 0: save the state at the first restart-grid time >= it */

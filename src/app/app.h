@@ -37,6 +37,9 @@ int app_render_into(const char *dir, int quiet);
 
 /* stderr is a terminal (progress lines make sense) */
 int app_stderr_tty(void);
+/* a run's progress as one line on stderr, rewritten in place (bhl_run_opts.progress) */
+struct bhl_run_progress;
+void app_run_progress(void *user, const struct bhl_run_progress *p);
 
 /* "--name" matches arg; for options with a value the value is argv[++i] (NULL: missing) */
 int app_is(const char *arg, const char *name);

@@ -275,7 +275,7 @@ static int render_scenario(const render_args *a)
     opts.out_dir = a->out;
     opts.verb = "render";
     opts.plots = a->plots;
-    opts.progress = !a->quiet && app_stderr_tty();
+    opts.progress = !a->quiet && app_stderr_tty() ? app_run_progress : NULL;
     opts.stop = &app_stop;
     bhl_run_hooks hooks = {&j, hook_start, hook_step, hook_finish};
     opts.hooks = &hooks;

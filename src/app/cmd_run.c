@@ -112,7 +112,7 @@ int cmd_run(int argc, char **argv)
         else if (sscanf(fault, "nonfinite@%lu", &at) == 1) opts.fault_kind = BHL_FAULT_NONFINITE;
         opts.fault_step = at;
     }
-    opts.progress = !quiet && app_stderr_tty();
+    opts.progress = !quiet && app_stderr_tty() ? app_run_progress : NULL;
     bhl_run_result res;
     static char dump[4096];
     int rc = app_stop ? BHL_EINTR : bhl_run(sc, m, &opts, &res, err, sizeof err, dump, sizeof dump);

@@ -3,6 +3,7 @@
 
 #include "bhl/bhl.h"
 #include "bhl/model.h"
+#include "bhl/run.h"
 #include "bhl/scenario.h"
 #include "common/out.h"
 
@@ -65,4 +66,13 @@ int app_check_out_file(const char *verb, const char *opt, const char *path,
     if (rc == BHL_OK) return 0;
     fprintf(stderr, "bhlsim %s: %s %s\n", verb, opt, err);
     return rc == BHL_EINVAL ? APP_USAGE : APP_IO;
+}
+
+void app_run_progress(void *user, const struct bhl_run_progress *p)
+{
+    (void)user;
+    if (p->end != 2)
+        fprintf(stderr, "\r  t = %7.2f / %.2f s  %5.1f %%  %6.1fx real time  %5.1f s left ", p->t,
+                p->duration, 100.0 * p->t / p->duration, p->realtime_factor, p->left_s);
+    if (p->end) fputc('\n', stderr);
 }

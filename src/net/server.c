@@ -137,22 +137,19 @@ static void set_err(char *err, size_t errlen, const char *fmt, ...)
     va_end(ap);
 }
 
-/* a session event to the log hook (stderr without one), when asked for */
+/* a session event to the log hook, when asked for and given one */
 static void log_line(const bhl_server *s, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 static void log_line(const bhl_server *s, const char *fmt, ...)
 {
-    if (!s->o.log) return;
+    if (!s->o.log || !s->o.log_fn) return;
     char msg[320], line[352];
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
     snprintf(line, sizeof line, "%.3f s: %s", (double)(now_ns() - s->start_ns) / NS, msg);
-    if (s->o.log_fn)
-        s->o.log_fn(s->o.log_ctx, line);
-    else
-        fprintf(stderr, "bhlsim serve: %s\n", line);
+    s->o.log_fn(s->o.log_ctx, line);
 }
 
 /* ---------------------------------------------------------------- addresses */

@@ -69,7 +69,8 @@ typedef struct bhl_server_opts {
     double spin_s;                 /* 0: sleep to each deadline; >0: sleep to deadline - spin_s,
                                       then busy-wait (trades a core for jitter) */
     int log;                       /* 1: one line per session event to log_fn */
-    /* where log lines go (without the program's prefix or a newline); NULL: stderr */
+    /* where log lines go (without the program's prefix or a newline); NULL: nowhere (the
+     * library never prints: the program supplies the sink) */
     void (*log_fn)(void *ctx, const char *line);
     void *log_ctx;
     /* the pre-shared key (BHL_NET_KEY_SIZE bytes, copied); NULL: none, the all-zero key:

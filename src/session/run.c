@@ -28,23 +28,29 @@ bhl_run_opts bhl_run_default_opts(void)
     return o;
 }
 
-/* progress line on stderr, at most every 0.2 s of wall time */
+#define PROGRESS_FIRST_S    1.0 /* no progress report in the first second of wall time */
+#define PROGRESS_INTERVAL_S 0.2 /* nor more often than this */
+
+/* progress reports to the caller's function (opts.progress) */
 typedef struct progress {
-    int on;
+    bhl_run_progress_fn fn;
+    void *user;
     double t_start, t_last;
 } progress;
 
-static void progress_update(progress *p, double t, double duration, int done)
+static void progress_update(progress *p, double t, double duration, int end)
 {
-    if (!p->on) return;
+    if (!p->fn) return;
     double now = bhl_now(), wall = now - p->t_start;
-    if (!done && (wall < 1.0 || now - p->t_last < 0.2)) return;
+    if (!end && (wall < PROGRESS_FIRST_S || now - p->t_last < PROGRESS_INTERVAL_S)) return;
     p->t_last = now;
-    double rtf = wall > 0 ? t / wall : 0;
-    double left = rtf > 0 ? (duration - t) / rtf : 0;
-    fprintf(stderr, "\r  t = %7.2f / %.2f s  %5.1f %%  %6.1fx real time  %5.1f s left ", t,
-            duration, 100.0 * t / duration, rtf, left);
-    if (done) fputc('\n', stderr);
+    bhl_run_progress r;
+    r.t = t;
+    r.duration = duration;
+    r.realtime_factor = wall > 0 ? t / wall : 0;
+    r.left_s = r.realtime_factor > 0 ? (duration - t) / r.realtime_factor : 0;
+    r.end = end;
+    p->fn(p->user, &r);
 }
 
 int bhl_run(const bhl_scenario *sc, const bhl_model *m, const bhl_run_opts *opts_in,
@@ -157,7 +163,7 @@ int bhl_run(const bhl_scenario *sc, const bhl_model *m, const bhl_run_opts *opts
     }
 
     phase = "stepping";
-    progress pr = {opts.progress, bhl_now(), 0};
+    progress pr = {opts.progress, opts.progress_user, bhl_now(), 0};
     double wall0 = bhl_now();
     for (long k = k0; k < n_steps; k++) {
         if (opts.stop && *opts.stop) {
@@ -194,7 +200,7 @@ int bhl_run(const bhl_scenario *sc, const bhl_model *m, const bhl_run_opts *opts
     }
     res->wall_time = bhl_now() - wall0;
     if (rc != BHL_OK) {
-        if (pr.on && pr.t_last > 0) fputc('\n', stderr);
+        if (pr.t_last > 0) progress_update(&pr, bhl_sim_out(sim)->t, sc->duration, 2);
         goto done;
     }
     progress_update(&pr, sc->duration, sc->duration, pr.t_last > 0);
