@@ -68,7 +68,9 @@ typedef struct bhl_mech_output {
  * between bore and rod except the pressure force: transverse reaction, friction and stop. */
 
 /* create at cylinder extensions (m) with a payload (kg) in the bucket; the exchange step h (s)
- * is fixed for the life of the object (ODE stop ERP/CFM depend on it) */
+ * is fixed for the life of the object (ODE stop ERP/CFM depend on it).  The model is one that
+ * passed bhl_model_compile (model.h: the loader's last step); its checks are asserted here, not
+ * repeated.  Bad arguments (no linkage, step, payload, extensions, options): NULL, a message. */
 bhl_mech *bhl_mech_create(const bhl_model *m, double lift_ext, double bucket_ext,
                           double payload_kg, double h, const bhl_mech_opts *opts, char *err,
                           size_t errlen);

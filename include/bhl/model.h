@@ -323,6 +323,14 @@ typedef struct bhl_model {
 /* load and validate a machine description; NULL on error with "FILE: key.path: reason" in
  * err.  The model is immutable afterwards. */
 bhl_model *bhl_model_load(const char *path, char *err, size_t errlen);
+/* The model's compile step (src/sim/model_compile.c), the one place for what follows from the
+ * parameters (cylinder areas, member masses, the track, the pump's leakage coefficient and
+ * mechanical efficiency) and for the checks the simulation relies on (a linkage ODE and kin.h
+ * can take: bodies, joints, cylinders in it, their strokes, end stops, friction, the payload's
+ * inertia, the loop closed at the initial position).  The loader calls it last; a model built
+ * by hand must call it before it is simulated (bhl_mech_create only asserts).  0, or -1 with
+ * the reason ("mechanism: ..."). */
+int bhl_model_compile(bhl_model *m, char *err, size_t errlen);
 /* the same from bytes in memory (fuzzing, embedded files): `name` stands for the path in
  * messages, in model.path and as the base of mesh_dir; at most 4 MiB, like a file */
 bhl_model *bhl_model_load_mem(const char *name, const void *bytes, size_t len, char *err,

@@ -67,8 +67,14 @@
 #define MECH_CONTACT_WINDOW 0.1
 /* most sub-steps of an exchange step near an end stop */
 #define MECH_MAX_SUBSTEPS 1000
-/* a model's slide axis may differ from the pin-to-pin direction by this, rad */
-#define MECH_AXIS_TOL 1e-9
+/* the assert tier for misuse (local until src/common has one: BHL_ASSERT): a model that did not
+ * pass bhl_model_compile is the caller's bug; in debug builds it stops here, in release builds
+ * the condition is not evaluated */
+#if defined(BHL_ASSERTS) || !defined(NDEBUG)
+#define MECH_ASSERT(cond) ((cond) ? (void)0 : abort())
+#else
+#define MECH_ASSERT(cond) ((void)sizeof(!(cond)))
+#endif
 /* extension the poses must reproduce at creation, m */
 #define MECH_EXT_TOL 1e-6
 /* extensions equal to the model's initial ones within this use the model poses, m */
@@ -235,15 +241,6 @@ static void tensor(const double in[6], double t[9])
     t[6] = in[4], t[7] = in[5], t[8] = in[2];
 }
 
-/* Sylvester's criterion */
-static int positive_definite(const double t[9])
-{
-    double d1 = t[0], d2 = t[0] * t[4] - t[1] * t[3];
-    double d3 = t[0] * (t[4] * t[8] - t[5] * t[7]) - t[1] * (t[3] * t[8] - t[5] * t[6]) +
-                t[2] * (t[3] * t[7] - t[4] * t[6]);
-    return d1 > 0 && d2 > 0 && d3 > 0;
-}
-
 /* parallel-axis term m (|d|^2 E - d d^T) added to t */
 static void add_parallel_axis(double t[9], double m, const double d[3])
 {
@@ -252,107 +249,16 @@ static void add_parallel_axis(double t[9], double m, const double d[3])
         for (int j = 0; j < 3; j++) t[3 * i + j] += m * ((i == j ? dd : 0.0) - d[i] * d[j]);
 }
 
-/* ---------------------------------------------------------------- validation */
+/* ---------------------------------------------------------------- arguments */
 
 static int is_body(const bhl_mechanism *me, int b)
 {
     return b >= 0 && b < me->n_bodies;
 }
 
-/* does joint j connect bodies a and b (either order) */
-static int joins(const bhl_joint *j, int a, int b)
-{
-    return (j->body[0] == a && j->body[1] == b) || (j->body[0] == b && j->body[1] == a);
-}
-
-static int joint_has(const bhl_joint *j, int b)
-{
-    return j->body[0] == b || j->body[1] == b;
-}
-
-static int validate_actuator(const bhl_model *m, const bhl_actuator *a, const char *name, char *err,
-                             size_t errlen)
-{
-    const bhl_mechanism *me = &m->mech;
-    if (a->slider_joint < 0) return 0; /* absent */
-    if (a->slider_joint >= me->n_joints || me->joints[a->slider_joint].type != BHL_PRISMATIC) {
-        snprintf(err, errlen, "mechanism: %s cylinder: slider_joint is not a prismatic joint",
-                 name);
-        return -1;
-    }
-    if (!is_body(me, a->bore_body) || !is_body(me, a->rod_body) || a->bore_body == a->rod_body) {
-        snprintf(err, errlen, "mechanism: %s cylinder: bore and rod must be two bodies", name);
-        return -1;
-    }
-    if (!joins(&me->joints[a->slider_joint], a->bore_body, a->rod_body)) {
-        snprintf(err, errlen,
-                 "mechanism: %s cylinder: slider joint '%s' does not join bore and rod", name,
-                 me->joints[a->slider_joint].name);
-        return -1;
-    }
-    if (a->base_joint < 0 || a->base_joint >= me->n_joints ||
-        me->joints[a->base_joint].type != BHL_REVOLUTE ||
-        !joint_has(&me->joints[a->base_joint], a->bore_body)) {
-        snprintf(err, errlen, "mechanism: %s cylinder: base_joint is not a revolute on the bore",
-                 name);
-        return -1;
-    }
-    if (a->rod_joint < 0 || a->rod_joint >= me->n_joints ||
-        me->joints[a->rod_joint].type != BHL_REVOLUTE ||
-        !joint_has(&me->joints[a->rod_joint], a->rod_body)) {
-        snprintf(err, errlen, "mechanism: %s cylinder: rod_joint is not a revolute on the rod",
-                 name);
-        return -1;
-    }
-    if (!(isfinite(a->closed_length) && a->closed_length > 0)) {
-        snprintf(err, errlen, "mechanism: %s cylinder: closed_length must be > 0", name);
-        return -1;
-    }
-    /* a slide axis given by the model must be the pins' (ODE's slider takes the pins') */
-    const double *ax = me->joints[a->slider_joint].axis;
-    const double *pb = me->joints[a->base_joint].pos, *pr = me->joints[a->rod_joint].pos;
-    double dx = pr[0] - pb[0], dy = pr[1] - pb[1], len = hypot(dx, dy);
-    if ((ax[0] != 0 || ax[1] != 0) &&
-        !(len > 0 && fabs(ax[0] * dy - ax[1] * dx) <= MECH_AXIS_TOL * len &&
-          ax[0] * dx + ax[1] * dy > 0)) {
-        snprintf(err, errlen, "mechanism: %s cylinder: slider axis is not base pin -> rod pin",
-                 name);
-        return -1;
-    }
-    return 0;
-}
-
-static int validate_cylinder(const bhl_cylinder *c, const char *name, const bhl_mech_opts *o,
-                             double ext, char *err, size_t errlen)
-{
-    if (!(isfinite(c->stroke) && c->stroke > 0)) {
-        snprintf(err, errlen, "mechanism: %s cylinder: stroke must be > 0", name);
-        return -1;
-    }
-    if (!(isfinite(ext) && ext >= 0 && ext <= c->stroke)) {
-        snprintf(err, errlen, "mechanism: %s cylinder extension %g m outside the stroke 0..%g m",
-                 name, ext, c->stroke);
-        return -1;
-    }
-    if (o->stops && !(isfinite(c->stop_stiffness) && c->stop_stiffness > 0 &&
-                      isfinite(c->stop_damping) && c->stop_damping >= 0)) {
-        snprintf(err, errlen, "mechanism: %s cylinder: end stop needs stiffness > 0, damping >= 0",
-                 name);
-        return -1;
-    }
-    if (o->friction && !(isfinite(c->v_threshold) && c->v_threshold > 0 && isfinite(c->f_preload) &&
-                         c->f_preload >= 0 && isfinite(c->f_pressure) && c->f_pressure >= 0 &&
-                         isfinite(c->k_breakaway) && c->k_breakaway >= 1 && isfinite(c->c_v) &&
-                         c->c_v >= 0 && isfinite(c->f_viscous) && c->f_viscous >= 0)) {
-        snprintf(err, errlen, "mechanism: %s cylinder: friction parameters out of range (eq. 3.1)",
-                 name);
-        return -1;
-    }
-    return 0;
-}
-
-static int validate(const bhl_model *m, double lift_ext, double bucket_ext, double payload,
-                    double h, const bhl_mech_opts *o, char *err, size_t errlen)
+/* the call's own arguments (the model's checks are bhl_model_compile's, done once) */
+static int check_args(const bhl_model *m, double lift_ext, double bucket_ext, double payload,
+                      double h, const bhl_mech_opts *o, char *err, size_t errlen)
 {
     const bhl_mechanism *me = &m->mech;
     if (me->n_bodies < 1 || me->n_bodies > BHL_MAX_BODIES || me->n_joints < 1 ||
@@ -374,86 +280,43 @@ static int validate(const bhl_model *m, double lift_ext, double bucket_ext, doub
         snprintf(err, errlen, "mechanism: payload %g kg must be >= 0", payload);
         return -1;
     }
-    if (!(isfinite(me->gravity) && me->gravity >= 0)) {
-        snprintf(err, errlen, "mechanism: gravity must be >= 0");
-        return -1;
-    }
-    /* bodies: positive mass, positive-definite inertia, finite pose */
-    for (int i = 0; i < me->n_bodies; i++) {
-        const bhl_body *b = &me->bodies[i];
-        double t[9];
-        tensor(b->inertia, t);
-        if (!(isfinite(b->mass) && b->mass > 0)) {
-            snprintf(err, errlen, "mechanism: body '%s': mass must be > 0", b->name);
-            return -1;
-        }
-        if (!(isfinite(b->cog[0]) && isfinite(b->cog[1]) && isfinite(b->angle))) {
-            snprintf(err, errlen, "mechanism: body '%s': pose is not finite", b->name);
-            return -1;
-        }
-        int fin = 1;
-        for (int k = 0; k < 6; k++) fin = fin && isfinite(b->inertia[k]);
-        if (!fin || !positive_definite(t)) {
-            snprintf(err, errlen, "mechanism: body '%s': inertia tensor is not positive definite",
-                     b->name);
-            return -1;
-        }
-    }
-    /* joints: bodies in range, two different ones, finite pins */
-    for (int j = 0; j < me->n_joints; j++) {
-        const bhl_joint *jt = &me->joints[j];
-        int a = jt->body[0], b = jt->body[1];
-        if (!(a == -1 || is_body(me, a)) || !(b == -1 || is_body(me, b)) || a == b) {
-            snprintf(err, errlen, "mechanism: joint '%s': bodies %d, %d are not two of 0..%d or -1",
-                     jt->name, a, b, me->n_bodies - 1);
-            return -1;
-        }
-        if (jt->type != BHL_REVOLUTE && jt->type != BHL_PRISMATIC) {
-            snprintf(err, errlen, "mechanism: joint '%s': unknown type", jt->name);
-            return -1;
-        }
-        if (jt->type == BHL_REVOLUTE && !(isfinite(jt->pos[0]) && isfinite(jt->pos[1]))) {
-            snprintf(err, errlen, "mechanism: joint '%s': pin position is not finite", jt->name);
-            return -1;
-        }
-    }
-    if (validate_actuator(m, &me->lift, "lift", err, errlen) ||
-        validate_actuator(m, &me->bucket, "bucket", err, errlen))
-        return -1;
-    /* every prismatic joint is a cylinder's: its axis comes from the cylinder's pins */
-    for (int j = 0; j < me->n_joints; j++) {
-        if (me->joints[j].type == BHL_PRISMATIC &&
-            !(j == me->lift.slider_joint || j == me->bucket.slider_joint)) {
-            snprintf(err, errlen, "mechanism: prismatic joint '%s' is not a cylinder's",
-                     me->joints[j].name);
-            return -1;
-        }
-    }
-    if (me->lift.slider_joint >= 0 && me->lift.slider_joint == me->bucket.slider_joint) {
-        snprintf(err, errlen, "mechanism: lift and bucket cylinders share a slider joint");
-        return -1;
-    }
-    if (me->lift.slider_joint >= 0 &&
-        validate_cylinder(&m->hyd.lift, "lift", o, lift_ext, err, errlen))
-        return -1;
-    if (me->bucket.slider_joint >= 0 &&
-        validate_cylinder(&m->hyd.bucket, "bucket", o, bucket_ext, err, errlen))
-        return -1;
     if (payload > 0 && !is_body(me, me->bucket_body)) {
         snprintf(err, errlen, "mechanism: a payload needs a bucket body");
         return -1;
     }
-    if (payload > 0) {
-        double t[9];
-        tensor(me->payload_inertia, t);
-        int fin = isfinite(me->payload_cog[0]) && isfinite(me->payload_cog[1]);
-        for (int k = 0; k < 6; k++) fin = fin && isfinite(me->payload_inertia[k]);
-        if (!fin || !positive_definite(t)) {
-            snprintf(err, errlen, "mechanism: payload inertia per kg is not positive definite");
+    static const char *name[2] = {"lift", "bucket"};
+    const bhl_actuator *act[2] = {&me->lift, &me->bucket};
+    const bhl_cylinder *cyl[2] = {&m->hyd.lift, &m->hyd.bucket};
+    double ext[2] = {lift_ext, bucket_ext};
+    for (int k = 0; k < 2; k++) {
+        if (act[k]->slider_joint < 0) continue;
+        if (!(isfinite(ext[k]) && ext[k] >= 0 && ext[k] <= cyl[k]->stroke)) {
+            snprintf(err, errlen, "mechanism: %s cylinder extension %g m outside the stroke 0..%g m",
+                     name[k], ext[k], cyl[k]->stroke);
             return -1;
         }
     }
     return 0;
+}
+
+/* what bhl_model_compile established and the code below indexes by: asserted, not re-checked */
+static void assert_compiled(const bhl_model *m)
+{
+    const bhl_mechanism *me = &m->mech;
+    for (int j = 0; j < me->n_joints; j++) {
+        const bhl_joint *jt = &me->joints[j];
+        MECH_ASSERT((jt->body[0] == -1 || is_body(me, jt->body[0])) &&
+                    (jt->body[1] == -1 || is_body(me, jt->body[1])) && jt->body[0] != jt->body[1]);
+    }
+    for (int k = 0; k < 2; k++) {
+        const bhl_actuator *a = k == 0 ? &me->lift : &me->bucket;
+        if (a->slider_joint < 0) continue;
+        MECH_ASSERT(a->slider_joint < me->n_joints && is_body(me, a->bore_body) &&
+                    is_body(me, a->rod_body) && a->base_joint >= 0 &&
+                    a->base_joint < me->n_joints && a->rod_joint >= 0 &&
+                    a->rod_joint < me->n_joints && a->closed_length > 0);
+    }
+    for (int i = 0; i < me->n_bodies; i++) MECH_ASSERT(me->bodies[i].mass > 0);
 }
 
 /* ---------------------------------------------------------------- poses */
@@ -1155,7 +1018,8 @@ bhl_mech *bhl_mech_create(const bhl_model *m, double lift_ext, double bucket_ext
         return NULL;
     }
     bhl_mech_opts o = opts ? *opts : bhl_mech_default_opts();
-    if (validate(m, lift_ext, bucket_ext, payload_kg, h, &o, err, errlen)) return NULL;
+    if (check_args(m, lift_ext, bucket_ext, payload_kg, h, &o, err, errlen)) return NULL;
+    assert_compiled(m);
     bhl_pose pose[BHL_MAX_BODIES];
     if (initial_poses(m, lift_ext, bucket_ext, pose, err, errlen)) return NULL;
     if (ode_acquire(err, errlen)) return NULL;

@@ -171,9 +171,7 @@ static void load_cylinder(bhl_jobj *parent, const char *key, bhl_cylinder *c)
     load_pvalve(&o, "rod_anticavitation", &c->anticav_rod);
     load_cushion(&o, "head_cushion", c->stroke, &c->head_cushion);
     load_cushion(&o, "rod_cushion", c->stroke, &c->rod_cushion);
-    bhl_jobj_end(&o);
-    c->area_head = c->count * M_PI / 4.0 * c->bore * c->bore;
-    c->area_rod = c->count * M_PI / 4.0 * (c->bore * c->bore - c->rod * c->rod);
+    bhl_jobj_end(&o); /* the areas: bhl_model_compile */
 }
 
 static void load_engine(bhl_jobj *o, bhl_engine *e)
@@ -259,11 +257,7 @@ static void load_hydraulics(bhl_jobj *o, bhl_hydraulics *h)
     load_cylinder(o, "lift_cylinder", &h->lift);
     load_cylinder(o, "bucket_cylinder", &h->bucket);
     bhl_jobj_pnum(o, "tank_pressure_bar", BHL_PA_PER_BAR, BHL_RANGE(-0.5, 50), &h->tank_pressure);
-    bhl_jobj_end(o);
-    if (bhl_jreader_failed(o->r)) return;
-    /* derived pump constants, eq. 2.5-2.8 */
-    h->pump.k_leak = bhl_pump_leak_coefficient(&h->pump, &h->fluid);
-    h->pump.eff_mech = h->pump.eff_total_nom / h->pump.eff_vol_nom;
+    bhl_jobj_end(o); /* the pump's derived constants: bhl_model_compile */
 }
 
 /* the model from a parsed reader (closed here); `path` names the file and anchors mesh_dir */
@@ -294,6 +288,15 @@ static bhl_model *load_reader(bhl_jreader *r, const char *path, char *err, size_
     }
     if (bhl_jreader_failed(r)) {
         snprintf(err, errlen, "%s", bhl_jreader_error(r));
+        bhl_jreader_close(r);
+        free(m);
+        return NULL;
+    }
+    /* what follows from the parameters, and the checks the simulation relies on (the keyed
+     * ones above are stricter: a model they pass, this passes) */
+    char cerr[BHL_ERRLEN];
+    if (bhl_model_compile(m, cerr, sizeof cerr) != 0) {
+        snprintf(err, errlen, "%s: %s", path, cerr);
         bhl_jreader_close(r);
         free(m);
         return NULL;

@@ -112,8 +112,7 @@ static void load_body(bhl_jobj *bodies, const char *name, bhl_mechanism *me)
     bhl_jobj_pvec(&o, "inertia_kg_m2", 1.0, BHL_RANGE(-1e6, 1e6), 6, 6, b->inertia, &n);
     check_inertia(&o, "inertia_kg_m2", b->inertia);
     bhl_jobj_skip(&o, "shape"); /* mesh generator inputs (tools/meshgen) */
-    bhl_jobj_end(&o);
-    b->member_mass = b->mirrored ? b->mass / 2 : b->mass;
+    bhl_jobj_end(&o); /* the member mass: bhl_model_compile */
 }
 
 static void load_joint(bhl_jobj *joints, const char *name, bhl_mechanism *me)
@@ -376,5 +375,5 @@ void bhl_model_load_mechanism(bhl_jobj *o, bhl_model *m)
     if (dof != REQUIRED_DOF)
         bhl_jobj_fail(&joints, NULL, "the linkage has %d degrees of freedom (must be %d)", dof,
                       REQUIRED_DOF);
-    me->track = 2 * me->bodies[me->lift.bore_body].z_offset;
+    /* the track (the mirrored pairs' spacing): bhl_model_compile */
 }

@@ -2,7 +2,11 @@
  * statics by a dense linear solve); nothing here uses ODE or src/physics. */
 #include "mech_synth.h"
 
+#include "bhl/bhl.h"
+
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 /* geometry of the mini loader, m (chassis frame: boom pivot at the origin) */
@@ -53,9 +57,7 @@ void synth_cylinder(bhl_cylinder *c, double stroke)
     c->f_viscous = 5000;
     c->v_threshold = 1e-3;
     c->stop_stiffness = 4e8;
-    c->stop_damping = 4e6;
-    c->area_head = M_PI / 4 * c->bore * c->bore;
-    c->area_rod = M_PI / 4 * (c->bore * c->bore - c->rod * c->rod);
+    c->stop_damping = 4e6; /* the areas: bhl_model_compile */
 }
 
 /* closed-form position: law of cosines for the boom (lift length) and the bucket */
@@ -180,6 +182,12 @@ int ml_model(bhl_model *m, double x1, double x2)
     me->payload_inertia[2] = 0.08;
     synth_cylinder(&m->hyd.lift, LIFT_STROKE);
     synth_cylinder(&m->hyd.bucket, BUCKET_STROKE);
+    /* derived quantities and checks, as the loader does */
+    char err[BHL_ERRLEN];
+    if (bhl_model_compile(m, err, sizeof err) != 0) {
+        fprintf(stderr, "ml_model: %s\n", err);
+        return -1;
+    }
     return 0;
 }
 
@@ -362,4 +370,9 @@ void pendulum_model(bhl_model *m, double mass, double izz, double d, double angl
     me->bucket.slider_joint = -1;
     me->bucket_body = -1;
     me->arm_body = -1;
+    char err[BHL_ERRLEN];
+    if (bhl_model_compile(m, err, sizeof err) != 0) {
+        fprintf(stderr, "pendulum_model: %s\n", err);
+        abort();
+    }
 }

@@ -5,7 +5,8 @@
  *    normalisation (counted with the same arithmetic), which is why a naive save/restore of the
  *    body quaternion would not be exact;
  *  - no allocation in bhl_mech_step or the state calls (malloc counted, not under ASan);
- *  - bad models and arguments give NULL and a message, non-finite inputs BHL_EINVAL, a state
+ *  - bad arguments give NULL and a message, bad models are refused by bhl_model_compile (the
+ *    checks bhl_mech_create relies on and asserts), non-finite inputs BHL_EINVAL, a state
  *    gone non-finite is rolled back; several mechanisms live and die in any order. */
 #include "bhl/bhl.h"
 #include "bhl/mech.h"
@@ -214,6 +215,16 @@ static void expect_fail(const bhl_model *m, double x1, double x2, double payload
     bhl_mech_destroy(mc);
 }
 
+/* a broken model: bhl_model_compile refuses it with a message containing `what` */
+static void expect_bad_model(bhl_model *m, const char *what)
+{
+    char err[BHL_ERRLEN] = "";
+    int rc = bhl_model_compile(m, err, sizeof err);
+    CHECK(rc == -1);
+    CHECK(strstr(err, what) != NULL);
+    if (rc != -1 || !strstr(err, what)) fprintf(stderr, "  expected '%s', got '%s'\n", what, err);
+}
+
 static void test_bad_input(void)
 {
     bhl_model *m = calloc(1, sizeof *m), *b = calloc(1, sizeof *b);
@@ -234,44 +245,45 @@ static void test_bad_input(void)
     expect_fail(m, -0.01, X2, 0, H, NULL, "outside the stroke");
     expect_fail(m, X1, NAN, 0, H, NULL, "outside the stroke");
     expect_fail(m, X1, 0.7, 0, H, NULL, "outside the stroke");
-    /* broken models */
+    /* broken models: the checks of the model's compile step (bhl_mech_create asserts them) */
     *b = *m, b->mech.n_bodies = 0;
-    expect_fail(b, X1, X2, 0, H, NULL, "no linkage");
+    expect_bad_model(b, "no linkage");
+    expect_fail(b, X1, X2, 0, H, NULL, "no linkage"); /* nothing to build: refused there too */
     *b = *m, b->mech.bodies[ML_BOOM].mass = 0;
-    expect_fail(b, X1, X2, 0, H, NULL, "body 'boom': mass");
+    expect_bad_model(b, "body 'boom': mass");
     *b = *m, b->mech.bodies[ML_BUCKET].inertia[2] = -1;
-    expect_fail(b, X1, X2, 0, H, NULL, "body 'bucket': inertia");
+    expect_bad_model(b, "body 'bucket': inertia");
     *b = *m, b->mech.bodies[ML_BUCKET].inertia[3] = 100; /* |Ixy| > sqrt(Ixx Iyy) */
-    expect_fail(b, X1, X2, 0, H, NULL, "positive definite");
+    expect_bad_model(b, "positive definite");
     *b = *m, b->mech.bodies[ML_LROD].cog[1] = NAN;
-    expect_fail(b, X1, X2, 0, H, NULL, "pose is not finite");
+    expect_bad_model(b, "pose is not finite");
     *b = *m, b->mech.joints[ML_J_LEYE].body[1] = 99;
-    expect_fail(b, X1, X2, 0, H, NULL, "joint 'lift_eye'");
+    expect_bad_model(b, "joint 'lift_eye'");
     *b = *m, b->mech.joints[ML_J_LEYE].body[0] = -1, b->mech.joints[ML_J_LEYE].body[1] = -1;
-    expect_fail(b, X1, X2, 0, H, NULL, "joint 'lift_eye'");
+    expect_bad_model(b, "joint 'lift_eye'");
     *b = *m, b->mech.joints[ML_J_BOOM_BUCKET].type = BHL_PRISMATIC;
-    expect_fail(b, X1, X2, 0, H, NULL, "is not a cylinder's");
+    expect_bad_model(b, "is not a cylinder's");
     *b = *m, b->mech.lift.slider_joint = ML_J_LEYE;
-    expect_fail(b, X1, X2, 0, H, NULL, "lift cylinder: slider_joint");
+    expect_bad_model(b, "lift cylinder: slider_joint");
     *b = *m, b->mech.bucket.rod_joint = ML_J_LEYE;
-    expect_fail(b, X1, X2, 0, H, NULL, "bucket cylinder: rod_joint");
+    expect_bad_model(b, "bucket cylinder: rod_joint");
     *b = *m, b->mech.joints[ML_J_LSLIDE].axis[0] = 1, b->mech.joints[ML_J_LSLIDE].axis[1] = 0;
-    expect_fail(b, X1, X2, 0, H, NULL, "slider axis");
+    expect_bad_model(b, "slider axis");
     *b = *m, b->mech.lift.closed_length = 0;
-    expect_fail(b, X1, X2, 0, H, NULL, "closed_length");
+    expect_bad_model(b, "closed_length");
     *b = *m, b->mech.lift.closed_length += 0.01;
     b->mech.lift.initial_extension = X1, b->mech.joints[0].pos[0] += 0;
-    expect_fail(b, X1, X2, 0, H, NULL, "pins give extension");
+    expect_bad_model(b, "pins give extension");
     *b = *m, b->hyd.lift.stop_stiffness = 0;
-    expect_fail(b, X1, X2, 0, H, NULL, "end stop");
+    expect_bad_model(b, "end stop");
     o.stops = 0;
     bhl_mech *ok = bhl_mech_create(b, X1, X2, 0, H, &o, NULL, 0); /* no stops: fine */
     CHECK(ok != NULL);
     bhl_mech_destroy(ok);
     *b = *m, b->hyd.bucket.v_threshold = 0;
-    expect_fail(b, X1, X2, 0, H, NULL, "friction");
+    expect_bad_model(b, "friction");
     *b = *m, b->mech.payload_inertia[2] = 0;
-    expect_fail(b, X1, X2, 100, H, NULL, "payload inertia");
+    expect_bad_model(b, "payload inertia");
     /* NULL message buffer: still no crash */
     CHECK(bhl_mech_create(NULL, 0, 0, 0, H, NULL, NULL, 0) == NULL);
     bhl_mech_destroy(NULL);
