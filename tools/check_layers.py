@@ -260,7 +260,9 @@ def check_prints(build, layers, prints, errors):
             if w:
                 syms.add(w[0].split("@")[0])
         for allowed_layers, names in prints:
-            if own in allowed_layers:
+            # a layer, or a file (or directory) of src/: the assert tier's one reporting function
+            if own in allowed_layers or any(
+                    rel == a or rel.startswith(a.rstrip("/") + "/") for a in allowed_layers):
                 continue
             n += 1
             for s in sorted(syms & names):
