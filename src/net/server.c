@@ -137,22 +137,19 @@ static void set_err(char *err, size_t errlen, const char *fmt, ...)
     va_end(ap);
 }
 
-/* a session event to the log hook (stderr without one), when asked for */
+/* a session event to the log hook, when asked for and given one */
 static void log_line(const bhl_server *s, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 static void log_line(const bhl_server *s, const char *fmt, ...)
 {
-    if (!s->o.log) return;
+    if (!s->o.log || !s->o.log_fn) return;
     char msg[320], line[352];
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
     snprintf(line, sizeof line, "%.3f s: %s", (double)(now_ns() - s->start_ns) / NS, msg);
-    if (s->o.log_fn)
-        s->o.log_fn(s->o.log_ctx, line);
-    else
-        fprintf(stderr, "bhlsim serve: %s\n", line);
+    s->o.log_fn(s->o.log_ctx, line);
 }
 
 /* ---------------------------------------------------------------- addresses */
@@ -318,12 +315,12 @@ bhl_server *bhl_server_create(const bhl_model *m, const bhl_machine *mc, const b
         mcfg = *metrics;
     } else {
         bhl_metrics_config_from_model(&mcfg, m, mc->step_s, mc->n_pins);
-        bhl_statics design;
+        bhl_design_case design;
         char why[256];
         if (init && m->mech.n_joints == mc->n_pins &&
-            bhl_metrics_design_case(m, init->bucket_ext, init->payload_kg, &design, why,
-                                    sizeof why) == 0)
-            bhl_metrics_config_design(&mcfg, &design);
+            bhl_kin_design_case(m, init->bucket_ext, init->payload_kg, &design, why,
+                                sizeof why) == 0)
+            bhl_metrics_config_design(&mcfg, &design.s);
     }
     bhl_metrics_init(&s->metrics, &mcfg);
     bhl_hist_init(&s->st.jitter, 1e-6);

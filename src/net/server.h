@@ -69,7 +69,8 @@ typedef struct bhl_server_opts {
     double spin_s;                 /* 0: sleep to each deadline; >0: sleep to deadline - spin_s,
                                       then busy-wait (trades a core for jitter) */
     int log;                       /* 1: one line per session event to log_fn */
-    /* where log lines go (without the program's prefix or a newline); NULL: stderr */
+    /* where log lines go (without the program's prefix or a newline); NULL: nowhere (the
+     * library never prints: the program supplies the sink) */
     void (*log_fn)(void *ctx, const char *line);
     void *log_ctx;
     /* the pre-shared key (BHL_NET_KEY_SIZE bytes, copied); NULL: none, the all-zero key:
@@ -111,7 +112,7 @@ typedef struct bhl_server bhl_server;
 /* bind the socket, open the recording; NULL with a one-line message on error.
  * `init` describes the machine's initial condition for the recording header (required when
  * recording); `metrics` NULL: from the model, with the static design loads of the thesis'
- * design case (bhl_metrics_design_case) when the model has a mechanism and init is given. */
+ * design case (bhl_kin_design_case) when the model has a mechanism and init is given. */
 bhl_server *bhl_server_create(const bhl_model *m, const bhl_machine *mc, const bhl_sim_init *init,
                               const bhl_metrics_config *metrics, const bhl_server_opts *o,
                               char *err, size_t errlen);
