@@ -10,7 +10,7 @@ function(bhl_test name)
   set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}")
 endfunction()
 
-foreach(area common hydraulics physics sim render net app fault safety)
+foreach(area common hydraulics physics sim render net app fault safety sweep)
   add_subdirectory(${area})
 endforeach()
 add_subdirectory(fuzz)

@@ -1,6 +1,8 @@
 /* spec.c: the sweep file: its bases, axes and combinations, and the cases they make */
 #include "sweep/sweep.h"
 
+#include "bhl/bhl.h"
+
 #include <errno.h>
 #include <limits.h>
 #include <math.h>
@@ -496,9 +498,10 @@ static int open_bases(bhl_sweep *s, const char *scen, const char *mach, char *er
 {
     if (bhl_path_relative_to(s->file, scen, s->scenario_path, sizeof s->scenario_path))
         return fail(err, errlen, "%s: scenario: path too long", s->file);
+    char why[BHL_PATH_MAX + 512];
     s->scenario = bhl_jreader_open_limits(s->scenario_path, SCENARIO_MAX_BYTES,
-                                          SCENARIO_MAX_VALUES, err, errlen);
-    if (!s->scenario) return -1;
+                                          SCENARIO_MAX_VALUES, why, sizeof why);
+    if (!s->scenario) return fail(err, errlen, "%s: scenario: %s", s->file, why);
     bhl_jobj sroot;
     if (bhl_jreader_root(s->scenario, &sroot))
         return fail(err, errlen, "%s", bhl_jreader_error(s->scenario));
@@ -513,8 +516,8 @@ static int open_bases(bhl_sweep *s, const char *scen, const char *mach, char *er
         if (bhl_path_relative_to(s->scenario_path, k.str, s->machine_path, sizeof s->machine_path))
             return fail(err, errlen, "%s: machine: path too long", s->scenario_path);
     }
-    s->machine = bhl_jreader_open(s->machine_path, BHL_JSON_MAX_BYTES, err, errlen);
-    if (!s->machine) return -1;
+    s->machine = bhl_jreader_open(s->machine_path, BHL_JSON_MAX_BYTES, why, sizeof why);
+    if (!s->machine) return fail(err, errlen, "%s: machine: %s", s->file, why);
     bhl_jobj mroot;
     if (bhl_jreader_root(s->machine, &mroot))
         return fail(err, errlen, "%s", bhl_jreader_error(s->machine));
