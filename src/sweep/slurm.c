@@ -290,10 +290,10 @@ int bhl_slurm_task(const bhl_sweep *s, const char *cases_file, long task, bhl_sw
     free(line);
     for (long j = 0; j < n; j++)
         if (list[j] < 0 || list[j] >= s->n_cases) {
+            snprintf(err, errlen, "%s: task %ld: case %ld is not in the sweep", cases_file, task,
+                     list[j]);
             free(list);
-            return snprintf(err, errlen, "%s: task %ld: case %ld is not in the sweep", cases_file,
-                            task, list[j]),
-                   BHL_EINVAL;
+            return BHL_EINVAL;
         }
     int rc = bhl_sweep_run_cases(s, x, list, n, 0, err, errlen);
     free(list);
