@@ -211,7 +211,8 @@ static void run_message(const char *cdir, char *msg, size_t n)
 /* a run ended: its record, unless it was killed or interrupted (then it stays pending) */
 static int finish(bhl_sweep_exec *x, slot *sl, int status)
 {
-    double wall = bhl_now() - sl->t0;
+    /* to 0.1 ms, as result.json keeps it (a later collection reads the same) */
+    double wall = floor((bhl_now() - sl->t0) * 1e4 + 0.5) / 1e4;
     char cd[64], cdir[BHL_PATH_MAX + 64], p[BHL_PATH_MAX + 128];
     bhl_sweep_case_dir(sl->i, cd, sizeof cd);
     snprintf(cdir, sizeof cdir, "%s/%s", x->dir, cd);
@@ -228,7 +229,7 @@ static int finish(bhl_sweep_exec *x, slot *sl, int status)
     if (recorded) {
         char msg[1200] = "", text[2048], w[32];
         bhl_sweep_json_string(msg, sizeof msg, rec.message);
-        bhl_sweep_num_text(floor(wall * 1e4 + 0.5) / 1e4, w, sizeof w);
+        bhl_sweep_num_text(wall, w, sizeof w);
         int n = snprintf(text, sizeof text,
                          "{\"case\": %ld, \"exit\": %d, \"message\": %s, \"wall_s\": %s, "
                          "\"scenario_sha256\": \"%s\", \"machine_sha256\": \"%s\", "

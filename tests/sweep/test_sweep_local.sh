@@ -139,6 +139,13 @@ BHL_FAULT=solver@300 "$B" sweep "$W/fault.json" --out "$W/g" --quiet 2>"$W/err-g
 [ "$(q "$W/g" "SELECT count(*) FROM cases WHERE status = 'failed' AND exit_code = 3 AND message LIKE 'bhlsim run: %'")" = 2 ] ||
     fail "simulation failures not recorded: $(q "$W/g" "SELECT * FROM cases")"
 
+# ---- --render-cases: the selected case rendered (frames, video), the other run
+BHL_SWEEP_TRACE= "$B" sweep "$W/fault.json" --out "$W/r" --render-cases 1 --quiet 2>"$W/err-r" || fail "a sweep with a rendered case: exit $? ($(cat "$W/err-r"))"
+[ "$(q "$W/r" "SELECT group_concat(verb || ' ' || status, ', ') FROM cases")" = "run ok, render ok" ] ||
+    fail "render: $(q "$W/r" "SELECT * FROM cases")"
+[ -f "$W/r/cases/000001/out/frames/frame_000000.png" ] || fail "the rendered case has no frames"
+[ ! -d "$W/r/cases/000000/out/frames" ] || fail "the case not selected was rendered"
+
 rm -rf "$W"
 [ $fails = 0 ] && echo "test_sweep_local: all passed" || echo "test_sweep_local: $fails failed"
 [ $fails = 0 ]
