@@ -137,6 +137,16 @@ static void record_from_output(const char *cdir, bhl_case_record *rec)
     rec->exit_code = 0;
     rec->wall_s = -1;
     snprintf(rec->verb, sizeof rec->verb, "run");
+    /* the verb that wrote it: its marker's second line */
+    snprintf(p, sizeof p, "%s/out/" BHL_OUT_MARKER, cdir);
+    FILE *m = fopen(p, "r");
+    char line[128];
+    if (m && fgets(line, sizeof line, m) && fgets(line, sizeof line, m) &&
+        !strncmp(line, "verb ", 5)) {
+        line[strcspn(line, "\n")] = '\0';
+        snprintf(rec->verb, sizeof rec->verb, "%s", line + 5);
+    }
+    if (m) fclose(m);
     snprintf(p, sizeof p, "%s/scenario.json", cdir);
     if (bhl_sha256_file(p, rec->scenario_sha)) rec->scenario_sha[0] = '\0';
     snprintf(p, sizeof p, "%s/machine.json", cdir);

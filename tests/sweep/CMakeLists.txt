@@ -13,3 +13,8 @@ add_test(NAME test_sweep_slurm COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep
          $<TARGET_FILE:bhlsim> ${PROJECT_SOURCE_DIR})
 set_tests_properties(test_sweep_slurm PROPERTIES LABELS "sweep;app" TIMEOUT 900
                      SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+# sanitizer builds: Mesa's own OSMesa leaks (tests/render/lsan.supp says which) are not ours
+if(BHL_SANITIZE)
+  set_tests_properties(test_sweep_cli test_sweep_local test_sweep_slurm PROPERTIES ENVIRONMENT
+                       "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/render/lsan.supp:print_suppressions=0")
+endif()

@@ -128,7 +128,7 @@ BHL_SWEEP_TRACE=$W/trace-f "$B" sweep "$W/fail.json" --out "$W/f" --quiet 2>"$W/
 [ "$(q "$W/f" "SELECT case_index || ' ' || exit_code || ' ' || message FROM cases WHERE status = 'failed'")" = \
   "3 2 scenario.json: output.sample_hz: must not exceed the step rate (500 Hz)" ] ||
     fail "the failed case: $(q "$W/f" "SELECT * FROM cases WHERE status = 'failed'")"
-"$B" sweep "$W/fail.json" --out "$W/f" --quiet 2>"$W/err-f" || fail "the failing sweep again"
+"$B" sweep "$W/fail.json" --out "$W/f" --quiet 2>"$W/err-f" || fail "the failing sweep again: exit $? ($(cat "$W/err-f"))"
 [ "$(grep -c '^start 3 ' "$W/trace-f")" = 1 ] || fail "the failed case ran again"
 # a simulation failure (exit 3, injected) in every case: recorded, the sweep completes
 cat >"$W/fault.json" <<JSON
