@@ -20,39 +20,41 @@
 static void help(FILE *f)
 {
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
-    fprintf(f, "usage: bhlsim sweep SWEEP.json [--out DIR] [--jobs N] [--yes] [--quiet]\n"
-          "                    [--slurm [--partition P] [--cases-per-task K] [--throttle T]\n"
-          "                     [--wait]] [--render | --render-cases LIST] [--case-plots]\n"
-          "       bhlsim sweep --status DIR\n"
-          "\n"
-          "Runs every case of the sweep (a base scenario and machine, and axes: any key of\n"
-          "either, a payload, a scaling of an input curve; as lists, ranges or Latin-hypercube\n"
-          "samples; a grid or a sampled combination; docs/sweeps.md) through bhlsim run, each\n"
-          "in DIR/cases/NNNNNN/ with its scenario.json and machine.json, and collects them into\n"
-          "DIR/sweep.db (SQLite: cases, results, pins, the pin-load envelope) and DIR/results/\n"
-          "(CSV exports, the sweep file's plots).  DIR defaults to out/NAME.  Running the same\n"
-          "command again continues: a finished case is never run again, one that was killed or\n"
-          "interrupted is; a case that fails (exit 2, 3, 4) is recorded with its message.\n"
-          "\n"
-          "  --out DIR          the sweep's directory (a new one, or this sweep's own)\n"
-          "  --jobs N           worker processes (default: the cores, here %d)\n"
-          "  --yes              run more than 100000 cases\n"
-          "  --quiet            no progress or summary on stderr\n"
-          "  --slurm            submit the pending cases as a Slurm job array (sbatch) and return\n"
-          "  --partition P      the partition to submit to\n"
-          "  --cases-per-task K cases one array task runs one after the other (default: as many\n"
-          "                     as keep the array at 1000 tasks or fewer)\n"
-          "  --throttle T       at most T array tasks at once (sbatch --array=...%%T)\n"
-          "  --wait             wait for the job, collecting as cases finish\n"
-          "  --render           render every case (bhlsim render: frames and video.mp4)\n"
-          "  --render-cases L   render only these cases (0,4,10-12)\n"
-          "  --case-plots       write each case's plots (slow: gnuplot per case)\n"
-          "  --status DIR       what has finished, collected into the database; the envelope\n"
-          "\n"
-          "exit codes: 0 every case done (failed cases are results: see the cases table),\n"
-          "2 bad sweep file or arguments (nothing started), 3 some cases did not finish (run\n"
-          "again), 4 I/O error, 130 interrupted (finished cases kept)\n",
-          (int)cores);
+    fprintf(
+        f,
+        "usage: bhlsim sweep SWEEP.json [--out DIR] [--jobs N] [--yes] [--quiet]\n"
+        "                    [--slurm [--partition P] [--cases-per-task K] [--throttle T]\n"
+        "                     [--wait]] [--render | --render-cases LIST] [--case-plots]\n"
+        "       bhlsim sweep --status DIR\n"
+        "\n"
+        "Runs every case of the sweep (a base scenario and machine, and axes: any key of\n"
+        "either, a payload, a scaling of an input curve; as lists, ranges or Latin-hypercube\n"
+        "samples; a grid or a sampled combination; docs/sweeps.md) through bhlsim run, each\n"
+        "in DIR/cases/NNNNNN/ with its scenario.json and machine.json, and collects them into\n"
+        "DIR/sweep.db (SQLite: cases, results, pins, the pin-load envelope) and DIR/results/\n"
+        "(CSV exports, the sweep file's plots).  DIR defaults to out/NAME.  Running the same\n"
+        "command again continues: a finished case is never run again, one that was killed or\n"
+        "interrupted is; a case that fails (exit 2, 3, 4) is recorded with its message.\n"
+        "\n"
+        "  --out DIR          the sweep's directory (a new one, or this sweep's own)\n"
+        "  --jobs N           worker processes (default: the cores, here %d)\n"
+        "  --yes              run more than 100000 cases\n"
+        "  --quiet            no progress or summary on stderr\n"
+        "  --slurm            submit the pending cases as a Slurm job array (sbatch) and return\n"
+        "  --partition P      the partition to submit to\n"
+        "  --cases-per-task K cases one array task runs one after the other (default: as many\n"
+        "                     as keep the array at 1000 tasks or fewer)\n"
+        "  --throttle T       at most T array tasks at once (sbatch --array=...%%T)\n"
+        "  --wait             wait for the job, collecting as cases finish\n"
+        "  --render           render every case (bhlsim render: frames and video.mp4)\n"
+        "  --render-cases L   render only these cases (0,4,10-12)\n"
+        "  --case-plots       write each case's plots (slow: gnuplot per case)\n"
+        "  --status DIR       what has finished, collected into the database; the envelope\n"
+        "\n"
+        "exit codes: 0 every case done (failed cases are results: see the cases table),\n"
+        "2 bad sweep file or arguments (nothing started), 3 some cases did not finish (run\n"
+        "again), 4 I/O error, 130 interrupted (finished cases kept)\n",
+        (int)cores);
 }
 
 typedef struct sweep_args {
@@ -89,17 +91,22 @@ static int parse_args(int argc, char **argv, sweep_args *a)
         const char *o = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
         int takes = 1;
-        if (app_is(o, "--help") || app_is(o, "-h")) return 1;
-        else if (app_is(o, "--out") && v) a->out = v;
-        else if (app_is(o, "--status") && v) a->status = v;
+        if (app_is(o, "--help") || app_is(o, "-h"))
+            return 1;
+        else if (app_is(o, "--out") && v)
+            a->out = v;
+        else if (app_is(o, "--status") && v)
+            a->status = v;
         else if (app_is(o, "--jobs")) {
             if (need_long(o, v, 1, 256, &a->jobs)) return -1;
-        } else if (app_is(o, "--partition") && v) a->partition = v;
+        } else if (app_is(o, "--partition") && v)
+            a->partition = v;
         else if (app_is(o, "--cases-per-task")) {
             if (need_long(o, v, 1, 1000000, &a->cases_per_task)) return -1;
         } else if (app_is(o, "--throttle")) {
             if (need_long(o, v, 1, 1000000, &a->throttle)) return -1;
-        } else if (app_is(o, "--render-cases") && v) a->render = v;
+        } else if (app_is(o, "--render-cases") && v)
+            a->render = v;
         else if (app_is(o, "--task") && i + 3 < argc) {
             a->task_dir = argv[i + 1];
             a->task_file = argv[i + 2];
@@ -107,21 +114,28 @@ static int parse_args(int argc, char **argv, sweep_args *a)
             i += 2;
         } else {
             takes = 0;
-            if (app_is(o, "--yes")) a->yes = 1;
-            else if (app_is(o, "--quiet")) a->quiet = 1;
-            else if (app_is(o, "--slurm")) a->slurm = 1;
-            else if (app_is(o, "--wait")) a->wait = 1;
-            else if (app_is(o, "--case-plots")) a->case_plots = 1;
-            else if (app_is(o, "--render")) a->render = "all";
-            else if (o[0] == '-' && (app_is(o, "--out") || app_is(o, "--status") ||
-                                     app_is(o, "--partition") || app_is(o, "--render-cases") ||
-                                     app_is(o, "--task"))) {
+            if (app_is(o, "--yes"))
+                a->yes = 1;
+            else if (app_is(o, "--quiet"))
+                a->quiet = 1;
+            else if (app_is(o, "--slurm"))
+                a->slurm = 1;
+            else if (app_is(o, "--wait"))
+                a->wait = 1;
+            else if (app_is(o, "--case-plots"))
+                a->case_plots = 1;
+            else if (app_is(o, "--render"))
+                a->render = "all";
+            else if (o[0] == '-' &&
+                     (app_is(o, "--out") || app_is(o, "--status") || app_is(o, "--partition") ||
+                      app_is(o, "--render-cases") || app_is(o, "--task"))) {
                 fprintf(stderr, "bhlsim sweep: %s needs a value\n", o);
                 return -1;
             } else if (o[0] == '-') {
                 fprintf(stderr, "bhlsim sweep: unknown option \"%s\" (bhlsim sweep --help)\n", o);
                 return -1;
-            } else if (!a->file) a->file = o;
+            } else if (!a->file)
+                a->file = o;
             else {
                 fprintf(stderr, "bhlsim sweep: one sweep at a time (also got \"%s\")\n", o);
                 return -1;
@@ -259,8 +273,8 @@ static void on_done(void *user, long i, const bhl_case_record *rec)
 }
 
 /* every case's state from its files into the database; counts and the pending cases */
-static int collect(const bhl_sweep *s, const char *dir, collector *c, long counts[4],
-                   long *pending, long *n_pending)
+static int collect(const bhl_sweep *s, const char *dir, collector *c, long counts[4], long *pending,
+                   long *n_pending)
 {
     unsigned char *done = calloc((size_t)s->n_cases, 1);
     if (!done) return -1;
@@ -290,10 +304,11 @@ static int report(const bhl_sweep *s, const char *dir, collector *c, const long 
         fprintf(stderr, "bhlsim sweep: plots: %s\n", c->err);
     if (quiet) return 0;
     long n = s->n_cases;
-    fprintf(stderr, "sweep %s (%s): %ld cases: %ld done (%ld ok, %ld failed), %ld running, %ld "
-            "pending\n", s->name, dir, n, counts[BHL_CASE_OK] + counts[BHL_CASE_FAILED],
-            counts[BHL_CASE_OK], counts[BHL_CASE_FAILED], counts[BHL_CASE_RUNNING],
-            counts[BHL_CASE_PENDING]);
+    fprintf(stderr,
+            "sweep %s (%s): %ld cases: %ld done (%ld ok, %ld failed), %ld running, %ld "
+            "pending\n",
+            s->name, dir, n, counts[BHL_CASE_OK] + counts[BHL_CASE_FAILED], counts[BHL_CASE_OK],
+            counts[BHL_CASE_FAILED], counts[BHL_CASE_RUNNING], counts[BHL_CASE_PENDING]);
     fprintf(stderr, "  database %s/sweep.db, CSV in %s/results/\n", dir, dir);
     if (counts[BHL_CASE_OK] > 0) {
         fprintf(stderr, "  pin-load envelope (largest peak over the cases):\n");
@@ -326,25 +341,29 @@ static int run_sweep(const sweep_args *a, const bhl_sweep *s, const char *dir, c
         char live[512];
         int nl = bhl_slurm_live_jobs(dir, live, sizeof live);
         if (nl > 0) {
-            fprintf(stderr, "bhlsim sweep: %s: job %s is still queued or running (bhlsim sweep "
-                    "--status %s; scancel %s stops it)\n", dir, live, dir, live);
+            fprintf(stderr,
+                    "bhlsim sweep: %s: job %s is still queued or running (bhlsim sweep "
+                    "--status %s; scancel %s stops it)\n",
+                    dir, live, dir, live);
             code = APP_USAGE;
             goto done;
         }
         if (n_pending > 0) {
-            bhl_slurm_opts so = {a->partition, a->cases_per_task, a->throttle, exe,
-                                 a->case_plots, a->render};
+            bhl_slurm_opts so = {a->partition, a->cases_per_task, a->throttle,
+                                 exe,          a->case_plots,     a->render};
             char job[64], err[BHL_ERRLEN + 256];
             long tasks = 0;
-            int rc = bhl_slurm_submit(s, dir, pending, n_pending, &so, job, sizeof job, &tasks,
-                                      err, sizeof err);
+            int rc = bhl_slurm_submit(s, dir, pending, n_pending, &so, job, sizeof job, &tasks, err,
+                                      sizeof err);
             if (rc != BHL_OK) {
                 fprintf(stderr, "bhlsim sweep: %s\n", err);
                 code = app_exit_code(rc);
                 goto done;
             }
-            fprintf(stderr, "bhlsim sweep: submitted job %s: %ld cases in %ld array tasks "
-                    "(bhlsim sweep --status %s)\n", job, n_pending, tasks, dir);
+            fprintf(stderr,
+                    "bhlsim sweep: submitted job %s: %ld cases in %ld array tasks "
+                    "(bhlsim sweep --status %s)\n",
+                    job, n_pending, tasks, dir);
             if (!a->wait) goto done;
             /* follow it: collect as cases finish, until the job is gone */
             double t0 = bhl_now();
@@ -356,8 +375,10 @@ static int run_sweep(const sweep_args *a, const bhl_sweep *s, const char *dir, c
                 if (!a->quiet) {
                     long d = counts[BHL_CASE_OK] + counts[BHL_CASE_FAILED];
                     double rate = (double)(d - before) / (bhl_now() - t0);
-                    fprintf(stderr, "%sjob %s: %ld/%ld done (%ld failed), %ld running, %.2f "
-                            "cases/s%s", app_stderr_tty() ? "\r" : "", job, d, s->n_cases,
+                    fprintf(stderr,
+                            "%sjob %s: %ld/%ld done (%ld failed), %ld running, %.2f "
+                            "cases/s%s",
+                            app_stderr_tty() ? "\r" : "", job, d, s->n_cases,
                             counts[BHL_CASE_FAILED], counts[BHL_CASE_RUNNING], rate,
                             app_stderr_tty() ? "   " : "\n");
                 }
@@ -389,8 +410,10 @@ static int run_sweep(const sweep_args *a, const bhl_sweep *s, const char *dir, c
             goto done;
         }
         if (rc == BHL_EINTR) {
-            fprintf(stderr, "bhlsim sweep: interrupted: %ld cases finished, the rest run the next "
-                    "time\n", before + x.ran);
+            fprintf(stderr,
+                    "bhlsim sweep: interrupted: %ld cases finished, the rest run the next "
+                    "time\n",
+                    before + x.ran);
             code = APP_INTR;
             goto done;
         }
@@ -411,8 +434,10 @@ static int run_sweep(const sweep_args *a, const bhl_sweep *s, const char *dir, c
     } else if (!a->slurm || a->wait) {
         long left = counts[BHL_CASE_PENDING] + counts[BHL_CASE_RUNNING];
         if (left > 0) {
-            fprintf(stderr, "bhlsim sweep: %ld cases did not finish (killed or crashed: run the "
-                    "same command again)\n", left);
+            fprintf(stderr,
+                    "bhlsim sweep: %ld cases did not finish (killed or crashed: run the "
+                    "same command again)\n",
+                    left);
             code = app_stop ? APP_INTR : APP_SIM;
         }
     }
@@ -469,9 +494,13 @@ static int task(const sweep_args *a, const char *exe)
     x.render = a->render;
     x.stop = &app_stop;
     int rc = bhl_slurm_task(s, a->task_file, a->task, &x, err, sizeof err);
-    if (rc != BHL_OK) fprintf(stderr, "bhlsim sweep: task %ld: %s\n", a->task, err);
-    else fprintf(stderr, "bhlsim sweep: task %ld: %ld cases run (%ld failed), %ld done before, "
-                 "%ld killed\n", a->task, x.ran, x.failed, x.skipped, x.crashed);
+    if (rc != BHL_OK)
+        fprintf(stderr, "bhlsim sweep: task %ld: %s\n", a->task, err);
+    else
+        fprintf(stderr,
+                "bhlsim sweep: task %ld: %ld cases run (%ld failed), %ld done before, "
+                "%ld killed\n",
+                a->task, x.ran, x.failed, x.skipped, x.crashed);
     bhl_sweep_free(s);
     return app_exit_code(rc);
 }
@@ -501,15 +530,19 @@ int cmd_sweep(int argc, char **argv)
     }
     int code = APP_OK;
     char out[BHL_PATH_MAX];
-    if (a.out) snprintf(out, sizeof out, "%s", a.out);
-    else snprintf(out, sizeof out, "out/%s", s->name);
+    if (a.out)
+        snprintf(out, sizeof out, "%s", a.out);
+    else
+        snprintf(out, sizeof out, "out/%s", s->name);
     if (s->n_cases > BHL_SWEEP_CONFIRM_CASES && !a.yes) {
         fprintf(stderr, "%s: %ld cases (more than %ld): pass --yes to run them\n", a.file,
                 s->n_cases, BHL_SWEEP_CONFIRM_CASES);
         code = APP_USAGE;
     } else if (a.render && bhl_sweep_render_check(a.render, s->n_cases)) {
-        fprintf(stderr, "bhlsim sweep: --render-cases: \"%s\" is not a list of cases in [0, %ld] "
-                "(0,4,10-12)\n", a.render, s->n_cases - 1);
+        fprintf(stderr,
+                "bhlsim sweep: --render-cases: \"%s\" is not a list of cases in [0, %ld] "
+                "(0,4,10-12)\n",
+                a.render, s->n_cases - 1);
         code = APP_USAGE;
     } else if (a.slurm && !bhl_slurm_available()) {
         fprintf(stderr, "bhlsim sweep: --slurm: sbatch and squeue are not on PATH\n");

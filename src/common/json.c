@@ -892,9 +892,9 @@ static int walk_node(const cJSON *c, char *path, size_t at, size_t cap, bhl_jwal
     if (cJSON_IsObject(c) || cJSON_IsArray(c)) {
         int i = 0;
         for (const cJSON *e = c->child; e && !rc; e = e->next, i++) {
-            int k = cJSON_IsObject(c)
-                        ? snprintf(path + at, cap - at, "%s%s", at ? "." : "", e->string ? e->string : "")
-                        : snprintf(path + at, cap - at, "[%d]", i);
+            int k = cJSON_IsObject(c) ? snprintf(path + at, cap - at, "%s%s", at ? "." : "",
+                                                 e->string ? e->string : "")
+                                      : snprintf(path + at, cap - at, "[%d]", i);
             if (k < 0 || (size_t)k >= cap - at) return -1;
             rc = walk_node(e, path, at + (size_t)k, cap, f, user);
             path[at] = '\0';

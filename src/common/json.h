@@ -130,14 +130,15 @@ typedef enum bhl_jkind {
 
 /* what is at a key path */
 typedef struct bhl_jinfo {
-    bhl_jkind kind;     /* of the value (a pair's value) */
-    int pair;           /* 1: a [value, "provenance"] pair */
-    int numbers;        /* arrays: every element a number (a vector) */
-    int curve;          /* arrays: every element a [t, value] pair of numbers (an input curve) */
-    int n;              /* arrays: elements */
-    double num;         /* BHL_JNUMBER: the value; BHL_JBOOL: 0 or 1 */
-    const char *str;    /* BHL_JSTRING: the value (valid while the reader lives) */
-    char missing[200];  /* BHL_JMISSING: the path as far as it was found, and the part that was not */
+    bhl_jkind kind;  /* of the value (a pair's value) */
+    int pair;        /* 1: a [value, "provenance"] pair */
+    int numbers;     /* arrays: every element a number (a vector) */
+    int curve;       /* arrays: every element a [t, value] pair of numbers (an input curve) */
+    int n;           /* arrays: elements */
+    double num;      /* BHL_JNUMBER: the value; BHL_JBOOL: 0 or 1 */
+    const char *str; /* BHL_JSTRING: the value (valid while the reader lives) */
+    char
+        missing[200]; /* BHL_JMISSING: the path as far as it was found, and the part that was not */
 } bhl_jinfo;
 
 /* the kind of a path's value; 0, or -1 when the path is not a key path ("a..b", "x[") */

@@ -151,8 +151,8 @@ typedef struct walk {
     const listing *known; /* checking: the marker's entries (sorted) */
     int (*grows)(const char *rel, char type, void *ctx); /* and what a resumable output adds */
     void *ctx;
-    char foreign[256];    /* the first entry not known, or of a kind bhlsim never writes */
-    int error;            /* errno of a failure to read */
+    char foreign[256]; /* the first entry not known, or of a kind bhlsim never writes */
+    int error;         /* errno of a failure to read */
 } walk;
 
 /* walk the tree under dfd (not closed here); prefix is the relative path so far */
@@ -973,8 +973,10 @@ int bhl_out_check_continue(const char *dir, const char *verb,
         return BHL_EIO;
     }
     if (w.foreign[0]) {
-        snprintf(err, errlen, "%s: a bhlsim %s output that also holds %s, which bhlsim did not "
-                 "write; nothing was written", o.dir, verb, w.foreign);
+        snprintf(err, errlen,
+                 "%s: a bhlsim %s output that also holds %s, which bhlsim did not "
+                 "write; nothing was written",
+                 o.dir, verb, w.foreign);
         return BHL_EINVAL;
     }
     return BHL_OK;

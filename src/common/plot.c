@@ -210,7 +210,8 @@ static void map_script(FILE *f, const void *ctx, const char *tmp)
     fputs("EOD\n", f);
     if (m->grid)
         fputs("set autoscale xfix\nset autoscale yfix\nplot $d using 1:2:3 with image "
-              "notitle\n", f);
+              "notitle\n",
+              f);
     else
         fputs("set grid\nplot $d using 1:2:3 with points pt 7 ps 1.4 lc palette notitle\n", f);
 }

@@ -154,7 +154,8 @@ static void record_from_output(const char *cdir, bhl_case_record *rec)
     snprintf(p, sizeof p, "%s/out/summary.json", cdir);
     bhl_jreader *r = bhl_jreader_open(p, 1u << 22, err, sizeof err);
     bhl_jinfo k;
-    if (r && !bhl_jreader_lookup(r, "wall_time_s", &k) && k.kind == BHL_JNUMBER) rec->wall_s = k.num;
+    if (r && !bhl_jreader_lookup(r, "wall_time_s", &k) && k.kind == BHL_JNUMBER)
+        rec->wall_s = k.num;
     bhl_jreader_close(r);
 }
 
@@ -186,7 +187,8 @@ int bhl_sweep_case_state(const char *dir, long i, bhl_case_record *rec)
     snprintf(p, sizeof p, "%s/lock", cdir);
     int fd = open(p, O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
     if (fd >= 0) {
-        if (flock(fd, LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK) rec->state = BHL_CASE_RUNNING;
+        if (flock(fd, LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK)
+            rec->state = BHL_CASE_RUNNING;
         close(fd);
     }
     return rec->state;
@@ -267,15 +269,17 @@ int bhl_sweep_dir_open(const bhl_sweep *s, const char *dir, volatile sig_atomic_
     *created = 0;
     int resumable = 0;
     char why[BHL_ERRLEN + 256];
-    int rc = bhl_out_check_continue(dir, "sweep", bhl_sweep_owns, NULL, &resumable, why,
-                                    sizeof why);
+    int rc =
+        bhl_out_check_continue(dir, "sweep", bhl_sweep_owns, NULL, &resumable, why, sizeof why);
     if (rc != BHL_OK) return snprintf(err, errlen, "%s", why), rc;
     if (resumable) {
         char id[65];
         dir_identity(dir, id);
         if (strcmp(id, s->identity) != 0)
-            return snprintf(err, errlen, "%s: holds another sweep (other axes, combination or "
-                            "bases than %s); nothing was written", dir, s->file),
+            return snprintf(err, errlen,
+                            "%s: holds another sweep (other axes, combination or "
+                            "bases than %s); nothing was written",
+                            dir, s->file),
                    BHL_EINVAL;
         return BHL_OK;
     }
@@ -303,8 +307,10 @@ bhl_sweep *bhl_sweep_load_dir(const char *dir, char *err, size_t errlen)
     snprintf(p, sizeof p, "%s/sweep.json", dir);
     bhl_sweep *s = bhl_sweep_load(p, err, errlen);
     if (s && strcmp(s->identity, id) != 0) {
-        snprintf(err, errlen, "%s: its sweep.json and base/ no longer make the cases it was "
-                 "made for (changed since?)", dir);
+        snprintf(err, errlen,
+                 "%s: its sweep.json and base/ no longer make the cases it was "
+                 "made for (changed since?)",
+                 dir);
         bhl_sweep_free(s);
         return NULL;
     }

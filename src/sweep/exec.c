@@ -68,8 +68,10 @@ int bhl_sweep_render_check(const char *sel, long n_cases)
             if (end == p || b < a) return -1;
         }
         if (b >= n_cases) return -1;
-        if (*end == ',') end++;
-        else if (*end) return -1;
+        if (*end == ',')
+            end++;
+        else if (*end)
+            return -1;
         p = end;
     }
     return 0;
@@ -255,8 +257,10 @@ static int finish(bhl_sweep_exec *x, slot *sl, int status)
     st.wall_s = wall;
     trace("done", sl->i);
     x->ran++;
-    if (state == BHL_CASE_OK) x->ok++;
-    else x->failed++;
+    if (state == BHL_CASE_OK)
+        x->ok++;
+    else
+        x->failed++;
     if (x->done) x->done(x->user, sl->i, &st);
     return 0;
 }
@@ -264,10 +268,14 @@ static int finish(bhl_sweep_exec *x, slot *sl, int status)
 /* "1 h 02 min", "4 min 18 s", "12 s" */
 static void duration_text(double s, char *buf, size_t n)
 {
-    if (!isfinite(s) || s < 0) snprintf(buf, n, "?");
-    else if (s >= 3600) snprintf(buf, n, "%d h %02d min", (int)(s / 3600), (int)fmod(s / 60, 60));
-    else if (s >= 60) snprintf(buf, n, "%d min %02d s", (int)(s / 60), (int)fmod(s, 60));
-    else snprintf(buf, n, "%.0f s", s);
+    if (!isfinite(s) || s < 0)
+        snprintf(buf, n, "?");
+    else if (s >= 3600)
+        snprintf(buf, n, "%d h %02d min", (int)(s / 3600), (int)fmod(s / 60, 60));
+    else if (s >= 60)
+        snprintf(buf, n, "%d min %02d s", (int)(s / 60), (int)fmod(s, 60));
+    else
+        snprintf(buf, n, "%.0f s", s);
 }
 
 static void progress(const bhl_sweep *s, bhl_sweep_exec *x, double t0, int final)
@@ -414,8 +422,10 @@ int bhl_sweep_run_cases(const bhl_sweep *s, bhl_sweep_exec *x, const long *cases
         progress(s, x, t0, 0);
     }
     if (running > 0) stop_all(x, slots, jobs);
-    if (rc == BHL_OK) progress(s, x, t0, 1);
-    else if (!x->quiet && x->progress_tty) fputc('\n', stderr);
+    if (rc == BHL_OK)
+        progress(s, x, t0, 1);
+    else if (!x->quiet && x->progress_tty)
+        fputc('\n', stderr);
     if (rc == BHL_EINTR && !err[0]) snprintf(err, errlen, "interrupted");
     free(later);
     free(owned);

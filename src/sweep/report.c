@@ -32,8 +32,11 @@ static int one_plot(const bhl_sweep *s, bhl_store *db, const bhl_sweep_plot *p, 
             if (k == 0 || pts.y[k] != pts.y[k - 1]) ny++;
             if (pts.y[k] == pts.y[0]) nx++;
         }
-        bhl_plot_map m = {title, p->x, p->y, p->result, pts.x, pts.y, pts.v, (int)pts.n,
-                          !s->sampled && nx * ny == pts.n && nx > 1 && ny > 1, 0, 0, stop};
+        bhl_plot_map m = {
+            title,     p->x,       p->y,
+            p->result, pts.x,      pts.y,
+            pts.v,     (int)pts.n, !s->sampled && nx * ny == pts.n && nx > 1 && ny > 1,
+            0,         0,          stop};
         rc = bhl_plot_map_write(&m, png, err, errlen);
     } else {
         bhl_plot pl;
@@ -51,8 +54,8 @@ static int one_plot(const bhl_sweep *s, bhl_store *db, const bhl_sweep_plot *p, 
             while (e < pts.n && pts.y[e] == pts.y[k]) e++;
             if (pl.n_series == BHL_PLOT_MAX_SERIES) {
                 bhl_store_points_free(&pts);
-                snprintf(err, errlen, "%s: more than %d values of \"%s\" (one line each)",
-                         p->file, BHL_PLOT_MAX_SERIES, p->lines);
+                snprintf(err, errlen, "%s: more than %d values of \"%s\" (one line each)", p->file,
+                         BHL_PLOT_MAX_SERIES, p->lines);
                 return -1;
             }
             bhl_plot_series *se = &pl.series[pl.n_series];
@@ -77,13 +80,14 @@ static int one_plot(const bhl_sweep *s, bhl_store *db, const bhl_sweep_plot *p, 
     return rc;
 }
 
-int bhl_sweep_plots(const bhl_sweep *s, bhl_store *db, const char *dir,
-                    volatile sig_atomic_t *stop, char *err, size_t errlen)
+int bhl_sweep_plots(const bhl_sweep *s, bhl_store *db, const char *dir, volatile sig_atomic_t *stop,
+                    char *err, size_t errlen)
 {
     if (s->n_plots == 0) return 0;
     if (!bhl_plot_available()) {
-        snprintf(err, errlen, "gnuplot is not installed: the plots were not drawn (Debian: "
-                              "apt-get install gnuplot-nox)");
+        snprintf(err, errlen,
+                 "gnuplot is not installed: the plots were not drawn (Debian: "
+                 "apt-get install gnuplot-nox)");
         return -1;
     }
     char p[BHL_PATH_MAX + 32];

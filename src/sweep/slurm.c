@@ -142,8 +142,8 @@ int bhl_slurm_submit(const bhl_sweep *s, const char *dir, const long *pending, l
     if (mkdir(sdir, 0777) != 0 && errno != EEXIST)
         return snprintf(err, errlen, "%s: cannot create: %s", sdir, strerror(errno)), BHL_EIO;
     int k = jobs_so_far(sdir) + 1;
-    long per = o->cases_per_task > 0 ? o->cases_per_task
-                                     : (n + DEFAULT_MAX_TASKS - 1) / DEFAULT_MAX_TASKS;
+    long per =
+        o->cases_per_task > 0 ? o->cases_per_task : (n + DEFAULT_MAX_TASKS - 1) / DEFAULT_MAX_TASKS;
     if (per < 1) per = 1;
     long t = (n + per - 1) / per;
     /* the case list: task j runs cases [j*per, (j+1)*per) of the pending ones */
@@ -178,8 +178,10 @@ int bhl_slurm_submit(const bhl_sweep *s, const char *dir, const long *pending, l
         return snprintf(err, errlen, "%s: cannot write: %s", p, strerror(errno)), BHL_EIO;
     /* sbatch */
     char array[64], name[96], output[PATH_MAX + 64], part[128], out[4096];
-    if (o->throttle > 0) snprintf(array, sizeof array, "--array=0-%ld%%%ld", t - 1, o->throttle);
-    else snprintf(array, sizeof array, "--array=0-%ld", t - 1);
+    if (o->throttle > 0)
+        snprintf(array, sizeof array, "--array=0-%ld%%%ld", t - 1, o->throttle);
+    else
+        snprintf(array, sizeof array, "--array=0-%ld", t - 1);
     snprintf(name, sizeof name, "--job-name=bhlsim-%s", s->name);
     snprintf(output, sizeof output, "--output=%s/job-%d-%%a.log", sdir, k);
     char chdir_opt[PATH_MAX + 16];

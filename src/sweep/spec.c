@@ -13,7 +13,7 @@
 #include <string.h>
 
 /* the scenario loader's limits (src/sim/scenario.c): the same file must load there */
-#define SCENARIO_MAX_BYTES ((size_t)64 << 20)
+#define SCENARIO_MAX_BYTES  ((size_t)64 << 20)
 #define SCENARIO_MAX_VALUES ((size_t)3004096)
 /* values of a listed axis checked one by one before anything runs */
 #define PROBE_MAX 64
@@ -61,7 +61,8 @@ static double unit(uint64_t seed, uint64_t stream, uint64_t i)
 
 /* ---------------------------------------------------------------- reading the file */
 
-static int fail(char *err, size_t errlen, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+static int fail(char *err, size_t errlen, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
 static int fail(char *err, size_t errlen, const char *fmt, ...)
 {
     va_list ap;
@@ -74,14 +75,20 @@ static int fail(char *err, size_t errlen, const char *fmt, ...)
 static const char *kind_name(const bhl_jinfo *k)
 {
     switch (k->kind) {
-    case BHL_JNUMBER: return "a number";
-    case BHL_JSTRING: return "a string";
-    case BHL_JBOOL: return "a boolean";
-    case BHL_JNULL: return "null";
-    case BHL_JOBJECT: return "an object";
+    case BHL_JNUMBER:
+        return "a number";
+    case BHL_JSTRING:
+        return "a string";
+    case BHL_JBOOL:
+        return "a boolean";
+    case BHL_JNULL:
+        return "null";
+    case BHL_JOBJECT:
+        return "an object";
     case BHL_JARRAY:
         return k->curve ? "an input curve" : k->numbers ? "a list of numbers" : "an array";
-    default: return "missing";
+    default:
+        return "missing";
     }
 }
 
@@ -99,9 +106,12 @@ static int plain_name(const char *s)
 /* the columns of the cases table an axis may not be called */
 static int reserved_name(const char *s)
 {
-    static const char *const fixed[] = {"case_index", "dir", "params", "status", "exit_code",
-                                        "message", "wall_s", "scenario_sha256", "machine_sha256",
-                                        "verb", "run_wall_s", "realtime_factor",
+    static const char *const fixed[] = {"case_index",     "dir",
+                                        "params",         "status",
+                                        "exit_code",      "message",
+                                        "wall_s",         "scenario_sha256",
+                                        "machine_sha256", "verb",
+                                        "run_wall_s",     "realtime_factor",
                                         "circuit_wall_s", "mechanism_wall_s"};
     for (size_t i = 0; i < BHL_ARRAY_LEN(fixed); i++)
         if (!strcmp(s, fixed[i])) return 1;
@@ -126,15 +136,18 @@ static int read_list(bhl_sweep *s, bhl_jobj *ax, bhl_sweep_axis *a, const char *
     bhl_jobj vals;
     if (bhl_jobj_array(ax, "values", &vals)) return -1;
     int n = bhl_jobj_size(&vals);
-    if (n == 0) return fail(err, errlen, "%s: %s.values: empty (an axis needs at least one value)",
-                            s->file, at);
+    if (n == 0)
+        return fail(err, errlen, "%s: %s.values: empty (an axis needs at least one value)", s->file,
+                    at);
     if (n > BHL_SWEEP_MAX_VALUES)
         return fail(err, errlen, "%s: %s.values: %d values (limit %d)", s->file, at, n,
                     BHL_SWEEP_MAX_VALUES);
     a->n = n;
     a->kind = BHL_SWEEP_LIST;
-    if (a->type == BHL_SWEEP_STR) a->str = calloc((size_t)n, sizeof *a->str);
-    else a->num = calloc((size_t)n, sizeof *a->num);
+    if (a->type == BHL_SWEEP_STR)
+        a->str = calloc((size_t)n, sizeof *a->str);
+    else
+        a->num = calloc((size_t)n, sizeof *a->num);
     if (!a->str && !a->num) return fail(err, errlen, "%s: out of memory", s->file);
     static const char *const want[] = {"a number", "a string", "true or false"};
     for (int j = 0; j < n; j++) {
@@ -192,7 +205,7 @@ static int read_range(bhl_sweep *s, bhl_jobj *ax, bhl_sweep_axis *a, const char 
     a->num = calloc((size_t)count, sizeof *a->num);
     if (!a->num) return fail(err, errlen, "%s: out of memory", s->file);
     for (long j = 0; j < count; j++)
-        a->num[j] = has_step ? tidy(start + (double)j * step)
+        a->num[j] = has_step     ? tidy(start + (double)j * step)
                     : count == 1 ? start
                                  : tidy(start + (stop - start) * (double)j / (double)(count - 1));
     return 0;
@@ -207,10 +220,12 @@ static int read_random(bhl_sweep *s, bhl_jobj *ax, bhl_sweep_axis *a, int axis, 
     long count = 0;
     bhl_jobj_num(&r, "min", BHL_RANGE(-INFINITY, INFINITY), &a->lo);
     bhl_jobj_num(&r, "max", BHL_RANGE(-INFINITY, INFINITY), &a->hi);
-    if (!s->sampled) bhl_jobj_int(&r, "count", 1, BHL_SWEEP_MAX_VALUES, &count);
+    if (!s->sampled)
+        bhl_jobj_int(&r, "count", 1, BHL_SWEEP_MAX_VALUES, &count);
     else if (bhl_jobj_has(&r, "count") && !bhl_jreader_failed(r.r))
-        bhl_jobj_fail(&r, "count", "not used with \"combine\": \"latin_hypercube\" (\"samples\" "
-                                   "gives the number of cases)");
+        bhl_jobj_fail(&r, "count",
+                      "not used with \"combine\": \"latin_hypercube\" (\"samples\" "
+                      "gives the number of cases)");
     if (bhl_jobj_end(&r)) return -1;
     if (!(a->hi > a->lo))
         return fail(err, errlen, "%s: %s.random: max must be > min (%g, %g)", s->file, at, a->lo,
@@ -240,13 +255,17 @@ static int locate_key(bhl_sweep *s, bhl_jobj *ax, bhl_sweep_axis *a, const char 
     bhl_jinfo in_s, in_m;
     if (bhl_jreader_lookup(s->scenario, a->key, &in_s) ||
         bhl_jreader_lookup(s->machine, a->key, &in_m))
-        return fail(err, errlen, "%s: %s.key: \"%s\" is not a key path (keys joined by '.', [i] "
-                    "for an element)", s->file, at, a->key);
+        return fail(err, errlen,
+                    "%s: %s.key: \"%s\" is not a key path (keys joined by '.', [i] "
+                    "for an element)",
+                    s->file, at, a->key);
     int ins = in_s.kind != BHL_JMISSING && strcmp(file, "machine");
     int inm = in_m.kind != BHL_JMISSING && strcmp(file, "scenario");
     if (ins && inm)
-        return fail(err, errlen, "%s: %s.key: \"%s\" is in both the scenario and the machine "
-                    "(say which: \"file\": \"scenario\" or \"machine\")", s->file, at, a->key);
+        return fail(err, errlen,
+                    "%s: %s.key: \"%s\" is in both the scenario and the machine "
+                    "(say which: \"file\": \"scenario\" or \"machine\")",
+                    s->file, at, a->key);
     if (!ins && !inm) {
         if (!strcmp(file, "scenario") || (!file[0] && strchr(in_s.missing, '.')))
             return fail(err, errlen, "%s: %s.key: the scenario (%s) has no %s", s->file, at,
@@ -254,15 +273,19 @@ static int locate_key(bhl_sweep *s, bhl_jobj *ax, bhl_sweep_axis *a, const char 
         if (!strcmp(file, "machine") || strchr(in_m.missing, '.') || strchr(in_m.missing, '['))
             return fail(err, errlen, "%s: %s.key: the machine (%s) has no %s", s->file, at,
                         s->machine_path, in_m.missing);
-        return fail(err, errlen, "%s: %s.key: \"%s\" is a key of neither the scenario (%s) nor "
-                    "the machine (%s)", s->file, at, a->key, s->scenario_path, s->machine_path);
+        return fail(err, errlen,
+                    "%s: %s.key: \"%s\" is a key of neither the scenario (%s) nor "
+                    "the machine (%s)",
+                    s->file, at, a->key, s->scenario_path, s->machine_path);
     }
     a->file = ins ? BHL_SWEEP_SCENARIO : BHL_SWEEP_MACHINE;
     *target = ins ? in_s : in_m;
     if (a->file == BHL_SWEEP_SCENARIO &&
         (!strcmp(a->key, "machine") || !strcmp(a->key, "inputs_csv") || !strcmp(a->key, "name")))
-        return fail(err, errlen, "%s: %s.key: \"%s\" cannot be swept (each case's %s is set by "
-                    "the sweep)", s->file, at, a->key, a->key);
+        return fail(err, errlen,
+                    "%s: %s.key: \"%s\" cannot be swept (each case's %s is set by "
+                    "the sweep)",
+                    s->file, at, a->key, a->key);
     if (a->file == BHL_SWEEP_MACHINE && !strcmp(a->key, "mechanism.mesh_dir"))
         return fail(err, errlen, "%s: %s.key: \"%s\" cannot be swept", s->file, at, a->key);
     return 0;
@@ -286,47 +309,67 @@ static int read_axis(bhl_sweep *s, bhl_jobj *axes, int i, char *err, size_t errl
     a->name[strcspn(a->name, "[")] = '\0';
     if (bhl_jobj_str_opt(&ax, "name", a->name, sizeof a->name)) goto reader;
     if (!plain_name(a->name))
-        return fail(err, errlen, "%s: %s.name: \"%s\" must be letters, digits and '_', not "
-                    "starting with a digit (a column of the database)", s->file, at, a->name);
+        return fail(err, errlen,
+                    "%s: %s.name: \"%s\" must be letters, digits and '_', not "
+                    "starting with a digit (a column of the database)",
+                    s->file, at, a->name);
     if (reserved_name(a->name))
-        return fail(err, errlen, "%s: %s.name: \"%s\" is a column of the cases table already: "
-                    "give the axis a \"name\"", s->file, at, a->name);
+        return fail(err, errlen,
+                    "%s: %s.name: \"%s\" is a column of the cases table already: "
+                    "give the axis a \"name\"",
+                    s->file, at, a->name);
     for (int k = 0; k < i; k++)
         if (!strcmp(s->axes[k].name, a->name))
-            return fail(err, errlen, "%s: %s.name: \"%s\" is the name of axes[%d] too: give one "
-                        "of them a \"name\"", s->file, at, a->name, k);
+            return fail(err, errlen,
+                        "%s: %s.name: \"%s\" is the name of axes[%d] too: give one "
+                        "of them a \"name\"",
+                        s->file, at, a->name, k);
     char op[16] = "set";
     if (bhl_jobj_str_opt(&ax, "op", op, sizeof op)) goto reader;
-    if (!strcmp(op, "set")) a->op = BHL_SWEEP_SET;
-    else if (!strcmp(op, "scale")) a->op = BHL_SWEEP_SCALE;
-    else return fail(err, errlen, "%s: %s.op: must be \"set\" or \"scale\" (is \"%s\")", s->file,
-                     at, op);
+    if (!strcmp(op, "set"))
+        a->op = BHL_SWEEP_SET;
+    else if (!strcmp(op, "scale"))
+        a->op = BHL_SWEEP_SCALE;
+    else
+        return fail(err, errlen, "%s: %s.op: must be \"set\" or \"scale\" (is \"%s\")", s->file, at,
+                    op);
     /* what the key holds decides what the axis may do with it */
     if (a->op == BHL_SWEEP_SET) {
-        if (target.kind == BHL_JNUMBER) a->type = BHL_SWEEP_NUM;
-        else if (target.kind == BHL_JSTRING) a->type = BHL_SWEEP_STR;
-        else if (target.kind == BHL_JBOOL) a->type = BHL_SWEEP_BOOL;
+        if (target.kind == BHL_JNUMBER)
+            a->type = BHL_SWEEP_NUM;
+        else if (target.kind == BHL_JSTRING)
+            a->type = BHL_SWEEP_STR;
+        else if (target.kind == BHL_JBOOL)
+            a->type = BHL_SWEEP_BOOL;
         else if (target.curve || target.numbers)
-            return fail(err, errlen, "%s: %s.key: %s is %s: an axis can scale it (\"op\": "
-                        "\"scale\"), not set it", s->file, at, a->key, kind_name(&target));
+            return fail(err, errlen,
+                        "%s: %s.key: %s is %s: an axis can scale it (\"op\": "
+                        "\"scale\"), not set it",
+                        s->file, at, a->key, kind_name(&target));
         else
-            return fail(err, errlen, "%s: %s.key: %s is %s; an axis sets a number, a string or "
-                        "a boolean", s->file, at, a->key, kind_name(&target));
+            return fail(err, errlen,
+                        "%s: %s.key: %s is %s; an axis sets a number, a string or "
+                        "a boolean",
+                        s->file, at, a->key, kind_name(&target));
     } else {
         if (target.kind != BHL_JNUMBER && !target.numbers && !target.curve)
-            return fail(err, errlen, "%s: %s.op: \"scale\" needs a number, a list of numbers or "
-                        "an input curve (%s is %s)", s->file, at, a->key, kind_name(&target));
+            return fail(err, errlen,
+                        "%s: %s.op: \"scale\" needs a number, a list of numbers or "
+                        "an input curve (%s is %s)",
+                        s->file, at, a->key, kind_name(&target));
         a->type = BHL_SWEEP_NUM;
     }
     /* exactly one way of giving the values */
     int nv = bhl_jobj_has(&ax, "values") + bhl_jobj_has(&ax, "range") + bhl_jobj_has(&ax, "random");
     if (nv != 1)
-        return fail(err, errlen, "%s: %s: needs exactly one of \"values\", \"range\" and "
-                    "\"random\"", s->file, at);
+        return fail(err, errlen,
+                    "%s: %s: needs exactly one of \"values\", \"range\" and "
+                    "\"random\"",
+                    s->file, at);
     if (a->type != BHL_SWEEP_NUM && !bhl_jobj_has(&ax, "values"))
         return fail(err, errlen, "%s: %s: %s is %s: list its values (\"values\")", s->file, at,
                     a->key, kind_name(&target));
-    int rc = bhl_jobj_has(&ax, "values") ? read_list(s, &ax, a, at, err, errlen)
+    int rc = bhl_jobj_has(&ax, "values")  ? read_list(s, &ax, a, at, err, errlen)
              : bhl_jobj_has(&ax, "range") ? read_range(s, &ax, a, at, err, errlen)
                                           : read_random(s, &ax, a, i, at, err, errlen);
     if (rc) return bhl_jreader_failed(ax.r) ? fail(err, errlen, "%s", bhl_jreader_error(ax.r)) : -1;
@@ -350,8 +393,10 @@ static int read_plot(bhl_sweep *s, bhl_jobj *plots, int i, char *err, size_t err
     if (bhl_jobj_end(&o)) goto reader;
     if (!name[0]) snprintf(name, sizeof name, "plot%d", i + 1);
     if (!file_name(name))
-        return fail(err, errlen, "%s: plots[%d].name: must be a file name (letters, digits, '.', "
-                    "'_', '-')", s->file, i);
+        return fail(err, errlen,
+                    "%s: plots[%d].name: must be a file name (letters, digits, '.', "
+                    "'_', '-')",
+                    s->file, i);
     snprintf(p->file, sizeof p->file, "%s.png", name);
     char why[400];
     if (bhl_sweep_plot_check(s, p, why, sizeof why))
@@ -370,8 +415,8 @@ int bhl_sweep_plot_check(const bhl_sweep *s, const bhl_sweep_plot *p, char *err,
         int found = -1;
         for (int a = 0; a < s->n_axes; a++)
             if (!strcmp(s->axes[a].name, names[k])) found = a;
-        if (found < 0) return fail(err, errlen, "%s: \"%s\" is not an axis of the sweep", what[k],
-                                   names[k]);
+        if (found < 0)
+            return fail(err, errlen, "%s: \"%s\" is not an axis of the sweep", what[k], names[k]);
         if (s->axes[found].type == BHL_SWEEP_STR)
             return fail(err, errlen, "%s: \"%s\" has strings for values; a plot needs numbers",
                         what[k], names[k]);
@@ -469,8 +514,9 @@ static int read_top(bhl_sweep *s, bhl_jobj *root, char *scen, char *mach, char *
 {
     char desc[2048];
     if (!bhl_jobj_str(root, "name", s->name, sizeof s->name) && !file_name(s->name))
-        bhl_jobj_fail(root, "name", "must be a file name: letters, digits, '.', '_', '-', not "
-                                    "starting with '.'");
+        bhl_jobj_fail(root, "name",
+                      "must be a file name: letters, digits, '.', '_', '-', not "
+                      "starting with '.'");
     bhl_jobj_str_opt(root, "description", desc, sizeof desc);
     bhl_jobj_str(root, "scenario", scen, BHL_PATH_MAX);
     bhl_jobj_str_opt(root, "machine", mach, BHL_PATH_MAX);
@@ -485,8 +531,10 @@ static int read_top(bhl_sweep *s, bhl_jobj *root, char *scen, char *mach, char *
                     s->file, combine);
     s->sampled = !strcmp(combine, "latin_hypercube");
     if (s->sampled && s->samples == 0)
-        return fail(err, errlen, "%s: samples: missing (\"latin_hypercube\" needs the number of "
-                    "cases)", s->file);
+        return fail(err, errlen,
+                    "%s: samples: missing (\"latin_hypercube\" needs the number of "
+                    "cases)",
+                    s->file);
     if (!s->sampled && s->samples)
         return fail(err, errlen, "%s: samples: only with \"combine\": \"latin_hypercube\"",
                     s->file);
@@ -499,8 +547,8 @@ static int open_bases(bhl_sweep *s, const char *scen, const char *mach, char *er
     if (bhl_path_relative_to(s->file, scen, s->scenario_path, sizeof s->scenario_path))
         return fail(err, errlen, "%s: scenario: path too long", s->file);
     char why[BHL_PATH_MAX + 512];
-    s->scenario = bhl_jreader_open_limits(s->scenario_path, SCENARIO_MAX_BYTES,
-                                          SCENARIO_MAX_VALUES, why, sizeof why);
+    s->scenario = bhl_jreader_open_limits(s->scenario_path, SCENARIO_MAX_BYTES, SCENARIO_MAX_VALUES,
+                                          why, sizeof why);
     if (!s->scenario) return fail(err, errlen, "%s: scenario: %s", s->file, why);
     bhl_jobj sroot;
     if (bhl_jreader_root(s->scenario, &sroot))
@@ -534,8 +582,10 @@ static int count_grid(bhl_sweep *s, char *err, size_t errlen)
         for (int a = 0; a < s->n_axes; a++)
             snprintf(dims + strlen(dims), sizeof dims - strlen(dims), "%s%d", a ? " x " : "",
                      s->axes[a].n);
-        return fail(err, errlen, "%s: axes: %.0f cases (%s): more than bhlsim sweeps at once "
-                    "(%ld)", s->file, total, dims, BHL_SWEEP_MAX_CASES);
+        return fail(err, errlen,
+                    "%s: axes: %.0f cases (%s): more than bhlsim sweeps at once "
+                    "(%ld)",
+                    s->file, total, dims, BHL_SWEEP_MAX_CASES);
     }
     s->n_cases = (long)total;
     return 0;
@@ -666,15 +716,20 @@ void bhl_sweep_value_of(const bhl_sweep *s, long i, int a, bhl_sweep_value *v)
         for (int b = s->n_axes - 1; b > a; b--) rest /= s->axes[b].n;
         k = rest % x->n;
     }
-    if (x->type == BHL_SWEEP_STR) v->str = x->str[k];
-    else v->num = x->num[k];
+    if (x->type == BHL_SWEEP_STR)
+        v->str = x->str[k];
+    else
+        v->num = x->num[k];
 }
 
 void bhl_sweep_value_text(const bhl_sweep_value *v, char *buf, size_t n)
 {
-    if (v->type == BHL_SWEEP_STR) snprintf(buf, n, "%s", v->str);
-    else if (v->type == BHL_SWEEP_BOOL) snprintf(buf, n, "%s", v->num ? "true" : "false");
-    else bhl_sweep_num_text(v->num, buf, n);
+    if (v->type == BHL_SWEEP_STR)
+        snprintf(buf, n, "%s", v->str);
+    else if (v->type == BHL_SWEEP_BOOL)
+        snprintf(buf, n, "%s", v->num ? "true" : "false");
+    else
+        bhl_sweep_num_text(v->num, buf, n);
 }
 
 void bhl_sweep_json_string(char *buf, size_t n, const char *s)
@@ -744,8 +799,10 @@ static int texts(const bhl_sweep *s, long i, int only, const bhl_sweep_value *on
     for (int a = 0; a < s->n_axes && !rc; a++) {
         bhl_sweep_value v;
         if (one && a != only) continue;
-        if (one) v = *one;
-        else bhl_sweep_value_of(s, i, a, &v);
+        if (one)
+            v = *one;
+        else
+            bhl_sweep_value_of(s, i, a, &v);
         if (apply(s, a, &v, s->axes[a].file == BHL_SWEEP_MACHINE ? ma : sc))
             rc = fail(err, errlen, "%s: axes[%d]: cannot set %s", s->file, a, s->axes[a].key);
     }
@@ -764,8 +821,8 @@ static int texts(const bhl_sweep *s, long i, int only, const bhl_sweep_value *on
     return rc;
 }
 
-int bhl_sweep_case_texts(const bhl_sweep *s, long i, char **scenario, size_t *slen,
-                         char **machine, size_t *mlen, char *err, size_t errlen)
+int bhl_sweep_case_texts(const bhl_sweep *s, long i, char **scenario, size_t *slen, char **machine,
+                         size_t *mlen, char *err, size_t errlen)
 {
     return texts(s, i, -1, NULL, scenario, slen, machine, mlen, err, errlen);
 }
@@ -790,12 +847,15 @@ int bhl_sweep_probe_values(const bhl_sweep *s, int a, bhl_sweep_value *out, int 
     if (want > max) want = max;
     if (want > PROBE_MAX) want = PROBE_MAX;
     for (int k = 0; k < want; k++) {
-        int j = want == 1 ? 0 : x->kind == BHL_SWEEP_LIST && want == x->n
-                                    ? k
-                                    : (int)((long)k * (x->n - 1) / (want - 1));
+        int j = want == 1 ? 0
+                : x->kind == BHL_SWEEP_LIST && want == x->n
+                    ? k
+                    : (int)((long)k * (x->n - 1) / (want - 1));
         bhl_sweep_value v = {x->type, 0, NULL, -1};
-        if (x->type == BHL_SWEEP_STR) v.str = x->str[j];
-        else v.num = x->num[j];
+        if (x->type == BHL_SWEEP_STR)
+            v.str = x->str[j];
+        else
+            v.num = x->num[j];
         out[n++] = v;
     }
     return n;

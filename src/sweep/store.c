@@ -65,36 +65,38 @@ static int create_schema(bhl_store *d, char *err, size_t errlen)
 {
     const bhl_sweep *s = d->s;
     char sql[8192];
-    size_t k = (size_t)snprintf(sql, sizeof sql,
-                                "CREATE TABLE sweep (key TEXT PRIMARY KEY, value TEXT) WITHOUT ROWID;"
-                                "CREATE TABLE axes (axis INTEGER PRIMARY KEY, name TEXT NOT NULL, "
-                                "file TEXT NOT NULL, key TEXT NOT NULL, op TEXT NOT NULL, kind TEXT "
-                                "NOT NULL, n_values INTEGER, min REAL, max REAL);"
-                                "CREATE TABLE cases (case_index INTEGER PRIMARY KEY, dir TEXT NOT "
-                                "NULL, params TEXT NOT NULL");
+    size_t k =
+        (size_t)snprintf(sql, sizeof sql,
+                         "CREATE TABLE sweep (key TEXT PRIMARY KEY, value TEXT) WITHOUT ROWID;"
+                         "CREATE TABLE axes (axis INTEGER PRIMARY KEY, name TEXT NOT NULL, "
+                         "file TEXT NOT NULL, key TEXT NOT NULL, op TEXT NOT NULL, kind TEXT "
+                         "NOT NULL, n_values INTEGER, min REAL, max REAL);"
+                         "CREATE TABLE cases (case_index INTEGER PRIMARY KEY, dir TEXT NOT "
+                         "NULL, params TEXT NOT NULL");
     for (int a = 0; a < s->n_axes; a++)
         k += (size_t)snprintf(sql + k, sizeof sql - k, ", \"%s\" %s", s->axes[a].name,
                               axis_sql_type(&s->axes[a]));
-    k += (size_t)snprintf(sql + k, sizeof sql - k,
-                          ", status TEXT NOT NULL DEFAULT 'pending', exit_code INTEGER, message "
-                          "TEXT, verb TEXT, scenario_sha256 TEXT, machine_sha256 TEXT, wall_s REAL, "
-                          "run_wall_s REAL, realtime_factor REAL, circuit_wall_s REAL, "
-                          "mechanism_wall_s REAL);"
-                          "CREATE TABLE results (case_index INTEGER NOT NULL, key TEXT NOT NULL, "
-                          "value REAL, text TEXT, PRIMARY KEY (case_index, key)) WITHOUT ROWID;"
-                          "CREATE INDEX results_key ON results (key, value);"
-                          "CREATE TABLE pins (case_index INTEGER NOT NULL, pin TEXT NOT NULL, "
-                          "pin_order INTEGER, static_kN REAL, peak_kN REAL, ratio REAL, "
-                          "peak_along_static_kN REAL, peak_Fx_kN REAL, peak_Fy_kN REAL, "
-                          "peak_time_s REAL, static_Fx_kN REAL, static_Fy_kN REAL, "
-                          "peak_direction_deg REAL, static_direction_deg REAL, reversed INTEGER, "
-                          "PRIMARY KEY (case_index, pin)) WITHOUT ROWID;"
-                          "CREATE VIEW envelope AS SELECT pin, pin_order, peak_kN, case_index, static_kN, "
-                          "ratio, peak_along_static_kN, peak_direction_deg, reversed, peak_time_s "
-                          "FROM (SELECT *, row_number() OVER (PARTITION BY pin ORDER BY peak_kN "
-                          "DESC, case_index) AS r FROM pins) WHERE r = 1 ORDER BY pin_order;"
-                          "CREATE VIEW case_results AS SELECT * FROM cases JOIN results USING "
-                          "(case_index);");
+    k += (size_t)snprintf(
+        sql + k, sizeof sql - k,
+        ", status TEXT NOT NULL DEFAULT 'pending', exit_code INTEGER, message "
+        "TEXT, verb TEXT, scenario_sha256 TEXT, machine_sha256 TEXT, wall_s REAL, "
+        "run_wall_s REAL, realtime_factor REAL, circuit_wall_s REAL, "
+        "mechanism_wall_s REAL);"
+        "CREATE TABLE results (case_index INTEGER NOT NULL, key TEXT NOT NULL, "
+        "value REAL, text TEXT, PRIMARY KEY (case_index, key)) WITHOUT ROWID;"
+        "CREATE INDEX results_key ON results (key, value);"
+        "CREATE TABLE pins (case_index INTEGER NOT NULL, pin TEXT NOT NULL, "
+        "pin_order INTEGER, static_kN REAL, peak_kN REAL, ratio REAL, "
+        "peak_along_static_kN REAL, peak_Fx_kN REAL, peak_Fy_kN REAL, "
+        "peak_time_s REAL, static_Fx_kN REAL, static_Fy_kN REAL, "
+        "peak_direction_deg REAL, static_direction_deg REAL, reversed INTEGER, "
+        "PRIMARY KEY (case_index, pin)) WITHOUT ROWID;"
+        "CREATE VIEW envelope AS SELECT pin, pin_order, peak_kN, case_index, static_kN, "
+        "ratio, peak_along_static_kN, peak_direction_deg, reversed, peak_time_s "
+        "FROM (SELECT *, row_number() OVER (PARTITION BY pin ORDER BY peak_kN "
+        "DESC, case_index) AS r FROM pins) WHERE r = 1 ORDER BY pin_order;"
+        "CREATE VIEW case_results AS SELECT * FROM cases JOIN results USING "
+        "(case_index);");
     if (k >= sizeof sql) return snprintf(err, errlen, "sweep.db: schema too long"), -1;
     if (exec_sql(d, "BEGIN", err, errlen) || exec_sql(d, sql, err, errlen)) return -1;
     /* facts */
@@ -138,15 +140,19 @@ static int create_schema(bhl_store *d, char *err, size_t errlen)
         sqlite3_bind_text(st, 4, x->key, -1, SQLITE_STATIC);
         sqlite3_bind_text(st, 5, x->op == BHL_SWEEP_SCALE ? "scale" : "set", -1, SQLITE_STATIC);
         sqlite3_bind_text(st, 6, kinds[x->kind], -1, SQLITE_STATIC);
-        if (x->n) sqlite3_bind_int(st, 7, x->n);
-        else sqlite3_bind_null(st, 7);
+        if (x->n)
+            sqlite3_bind_int(st, 7, x->n);
+        else
+            sqlite3_bind_null(st, 7);
         double lo = x->lo, hi = x->hi;
         if (x->kind != BHL_SWEEP_RANDOM && x->num) {
             lo = hi = x->num[0];
             for (int j = 0; j < x->n; j++) lo = fmin(lo, x->num[j]), hi = fmax(hi, x->num[j]);
         }
-        if (x->type == BHL_SWEEP_STR) sqlite3_bind_null(st, 8), sqlite3_bind_null(st, 9);
-        else sqlite3_bind_double(st, 8, lo), sqlite3_bind_double(st, 9, hi);
+        if (x->type == BHL_SWEEP_STR)
+            sqlite3_bind_null(st, 8), sqlite3_bind_null(st, 9);
+        else
+            sqlite3_bind_double(st, 8, lo), sqlite3_bind_double(st, 9, hi);
         if (sqlite3_step(st) != SQLITE_DONE) {
             sqlite3_finalize(st);
             return db_fail(d, err, errlen, "sweep.db");
@@ -173,9 +179,12 @@ static int create_schema(bhl_store *d, char *err, size_t errlen)
         for (int a = 0; a < s->n_axes; a++) {
             bhl_sweep_value v;
             bhl_sweep_value_of(s, i, a, &v);
-            if (v.type == BHL_SWEEP_STR) sqlite3_bind_text(st, 4 + a, v.str, -1, SQLITE_TRANSIENT);
-            else if (v.type == BHL_SWEEP_BOOL) sqlite3_bind_int(st, 4 + a, v.num != 0);
-            else sqlite3_bind_double(st, 4 + a, v.num);
+            if (v.type == BHL_SWEEP_STR)
+                sqlite3_bind_text(st, 4 + a, v.str, -1, SQLITE_TRANSIENT);
+            else if (v.type == BHL_SWEEP_BOOL)
+                sqlite3_bind_int(st, 4 + a, v.num != 0);
+            else
+                sqlite3_bind_double(st, 4 + a, v.num);
         }
         if (sqlite3_step(st) != SQLITE_DONE) {
             sqlite3_finalize(st);
@@ -208,8 +217,7 @@ static int prepare(bhl_store *d, char *err, size_t errlen)
     return 0;
 }
 
-bhl_store *bhl_store_open(const bhl_sweep *s, const char *dir, int create, char *err,
-                          size_t errlen)
+bhl_store *bhl_store_open(const bhl_sweep *s, const char *dir, int create, char *err, size_t errlen)
 {
     char path[BHL_PATH_MAX + 32];
     snprintf(path, sizeof path, "%s/sweep.db", dir);
@@ -267,10 +275,14 @@ static int put_figure(void *user, const char *path, bhl_jkind kind, double num, 
     sqlite3_stmt *st = c->d->ins_res;
     sqlite3_bind_int64(st, 1, c->i);
     sqlite3_bind_text(st, 2, path, -1, SQLITE_TRANSIENT);
-    if (kind == BHL_JNUMBER || kind == BHL_JBOOL) sqlite3_bind_double(st, 3, num);
-    else sqlite3_bind_null(st, 3);
-    if (kind == BHL_JSTRING) sqlite3_bind_text(st, 4, str, -1, SQLITE_TRANSIENT);
-    else sqlite3_bind_null(st, 4);
+    if (kind == BHL_JNUMBER || kind == BHL_JBOOL)
+        sqlite3_bind_double(st, 3, num);
+    else
+        sqlite3_bind_null(st, 3);
+    if (kind == BHL_JSTRING)
+        sqlite3_bind_text(st, 4, str, -1, SQLITE_TRANSIENT);
+    else
+        sqlite3_bind_null(st, 4);
     int rc = sqlite3_step(st);
     sqlite3_reset(st);
     if (rc != SQLITE_DONE) c->failed = 1;
@@ -286,9 +298,9 @@ static int put_pins(bhl_store *d, long i, bhl_jreader *r)
     bhl_jobj root, pins;
     if (bhl_jreader_root(r, &root) || bhl_jobj_object(&root, "pins", &pins)) return -1;
     int n = bhl_jobj_size(&pins);
-    static const char *const f[] = {"static_kN", "peak_kN", "ratio", "peak_along_static_kN",
-                                    "peak_Fx_kN", "peak_Fy_kN", "peak_time_s", "static_Fx_kN",
-                                    "static_Fy_kN"};
+    static const char *const f[] = {
+        "static_kN",  "peak_kN",     "ratio",        "peak_along_static_kN", "peak_Fx_kN",
+        "peak_Fy_kN", "peak_time_s", "static_Fx_kN", "static_Fy_kN"};
     for (int p = 0; p < n; p++) {
         const char *name = bhl_jobj_key(&pins, p);
         double v[BHL_ARRAY_LEN(f)];
@@ -301,15 +313,21 @@ static int put_pins(bhl_store *d, long i, bhl_jreader *r)
             snprintf(path, sizeof path, "pins.%s.%s", name, f[j]);
             bhl_jreader_lookup(r, path, &k);
             v[j] = k.kind == BHL_JNUMBER ? k.num : NAN;
-            if (isnan(v[j])) sqlite3_bind_null(st, 4 + (int)j);
-            else sqlite3_bind_double(st, 4 + (int)j, v[j]);
+            if (isnan(v[j]))
+                sqlite3_bind_null(st, 4 + (int)j);
+            else
+                sqlite3_bind_double(st, 4 + (int)j, v[j]);
         }
         /* the directions of the peak and of the static load in the thesis frame, degrees */
         double pd = atan2(v[5], v[4]) * 180.0 / M_PI, sd = atan2(v[8], v[7]) * 180.0 / M_PI;
-        if (isnan(pd)) sqlite3_bind_null(st, 13);
-        else sqlite3_bind_double(st, 13, floor(pd * 1e3 + 0.5) / 1e3);
-        if (isnan(sd)) sqlite3_bind_null(st, 14);
-        else sqlite3_bind_double(st, 14, floor(sd * 1e3 + 0.5) / 1e3);
+        if (isnan(pd))
+            sqlite3_bind_null(st, 13);
+        else
+            sqlite3_bind_double(st, 13, floor(pd * 1e3 + 0.5) / 1e3);
+        if (isnan(sd))
+            sqlite3_bind_null(st, 14);
+        else
+            sqlite3_bind_double(st, 14, floor(sd * 1e3 + 0.5) / 1e3);
         sqlite3_bind_int(st, 15, v[3] < 0);
         int rc = sqlite3_step(st);
         sqlite3_reset(st);
@@ -349,11 +367,15 @@ int bhl_store_put(bhl_store *d, long i, const bhl_case_record *rec, char *err, s
     sqlite3_bind_text(st, 4, rec->verb[0] ? rec->verb : "run", -1, SQLITE_TRANSIENT);
     sqlite3_bind_text(st, 5, rec->scenario_sha, -1, SQLITE_TRANSIENT);
     sqlite3_bind_text(st, 6, rec->machine_sha, -1, SQLITE_TRANSIENT);
-    if (rec->wall_s >= 0) sqlite3_bind_double(st, 7, rec->wall_s);
-    else sqlite3_bind_null(st, 7);
+    if (rec->wall_s >= 0)
+        sqlite3_bind_double(st, 7, rec->wall_s);
+    else
+        sqlite3_bind_null(st, 7);
     for (int t = 0; t < 4; t++) {
-        if (isnan(c.timing[t])) sqlite3_bind_null(st, 8 + t);
-        else sqlite3_bind_double(st, 8 + t, c.timing[t]);
+        if (isnan(c.timing[t]))
+            sqlite3_bind_null(st, 8 + t);
+        else
+            sqlite3_bind_double(st, 8 + t, c.timing[t]);
     }
     sqlite3_bind_int64(st, 12, i);
     int rc = sqlite3_step(st);
@@ -372,8 +394,8 @@ int bhl_store_flush(bhl_store *d, char *err, size_t errlen)
 int bhl_store_done(bhl_store *d, unsigned char *done, char *err, size_t errlen)
 {
     sqlite3_stmt *st;
-    if (sqlite3_prepare_v2(d->db, "SELECT case_index FROM cases WHERE status != 'pending'", -1,
-                           &st, NULL) != SQLITE_OK)
+    if (sqlite3_prepare_v2(d->db, "SELECT case_index FROM cases WHERE status != 'pending'", -1, &st,
+                           NULL) != SQLITE_OK)
         return db_fail(d, err, errlen, "sweep.db");
     int rc;
     while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
@@ -389,8 +411,11 @@ int bhl_store_done(bhl_store *d, unsigned char *done, char *err, size_t errlen)
 static void csv_field(FILE *f, sqlite3_stmt *st, int c)
 {
     switch (sqlite3_column_type(st, c)) {
-    case SQLITE_NULL: return;
-    case SQLITE_INTEGER: fprintf(f, "%lld", (long long)sqlite3_column_int64(st, c)); return;
+    case SQLITE_NULL:
+        return;
+    case SQLITE_INTEGER:
+        fprintf(f, "%lld", (long long)sqlite3_column_int64(st, c));
+        return;
     case SQLITE_FLOAT: {
         char buf[40];
         bhl_sweep_num_text(sqlite3_column_double(st, c), buf, sizeof buf);
@@ -450,7 +475,8 @@ int bhl_store_export(bhl_store *d, const char *dir, char *err, size_t errlen)
 {
     char p[BHL_PATH_MAX + 64];
     snprintf(p, sizeof p, "%s/results", dir);
-    if (bhl_mkdirs(p) != 0) return snprintf(err, errlen, "%s: cannot create: %s", p, strerror(errno)), -1;
+    if (bhl_mkdirs(p) != 0)
+        return snprintf(err, errlen, "%s: cannot create: %s", p, strerror(errno)), -1;
     const char *q[][2] = {
         {"cases.csv", "SELECT * FROM cases ORDER BY case_index"},
         {"results.csv", "SELECT * FROM results ORDER BY case_index, key"},
@@ -476,8 +502,9 @@ int bhl_store_print_envelope(bhl_store *d, FILE *f, char *err, size_t errlen)
         return db_fail(d, err, errlen, "sweep.db");
     int rc, any = 0;
     while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
-        if (!any) fprintf(f, "  %-18s %10s %10s %7s  %s\n", "pin", "peak kN", "static kN",
-                          "ratio", "case (parameters)");
+        if (!any)
+            fprintf(f, "  %-18s %10s %10s %7s  %s\n", "pin", "peak kN", "static kN", "ratio",
+                    "case (parameters)");
         any = 1;
         fprintf(f, "  %-18s %10.1f %10.1f %7.3f  %lld %s%s\n", sqlite3_column_text(st, 0),
                 sqlite3_column_double(st, 1), sqlite3_column_double(st, 2),

@@ -23,27 +23,27 @@
 #include <signal.h>
 #include <stddef.h>
 
-#define BHL_SWEEP_MAX_AXES 16
-#define BHL_SWEEP_MAX_VALUES 100000         /* values of one listed or ranged axis */
-#define BHL_SWEEP_MAX_PLOTS 16
-#define BHL_SWEEP_CONFIRM_CASES 100000L     /* more cases need --yes */
-#define BHL_SWEEP_MAX_CASES 10000000L       /* never more (the database, the directory) */
-#define BHL_SWEEP_MAX_SAMPLES 2000000L      /* Latin hypercube samples */
+#define BHL_SWEEP_MAX_AXES       16
+#define BHL_SWEEP_MAX_VALUES     100000 /* values of one listed or ranged axis */
+#define BHL_SWEEP_MAX_PLOTS      16
+#define BHL_SWEEP_CONFIRM_CASES  100000L   /* more cases need --yes */
+#define BHL_SWEEP_MAX_CASES      10000000L /* never more (the database, the directory) */
+#define BHL_SWEEP_MAX_SAMPLES    2000000L  /* Latin hypercube samples */
 #define BHL_SWEEP_FILE_MAX_BYTES (16u << 20)
 
-enum { BHL_SWEEP_SCENARIO = 0, BHL_SWEEP_MACHINE = 1 };          /* which file an axis edits */
-enum { BHL_SWEEP_SET = 0, BHL_SWEEP_SCALE = 1 };                 /* what it does there */
+enum { BHL_SWEEP_SCENARIO = 0, BHL_SWEEP_MACHINE = 1 };            /* which file an axis edits */
+enum { BHL_SWEEP_SET = 0, BHL_SWEEP_SCALE = 1 };                   /* what it does there */
 enum { BHL_SWEEP_NUM = 0, BHL_SWEEP_STR = 1, BHL_SWEEP_BOOL = 2 }; /* its values */
 enum { BHL_SWEEP_LIST = 0, BHL_SWEEP_RANGE = 1, BHL_SWEEP_RANDOM = 2 }; /* how they are given */
 
 typedef struct bhl_sweep_axis {
-    char name[64];   /* the column in the database */
-    char key[200];   /* key path in the file */
+    char name[64]; /* the column in the database */
+    char key[200]; /* key path in the file */
     int file, op, type, kind;
-    int n;           /* values (list, range; random in a grid: its samples) */
-    double *num;     /* n numbers (NUM, BOOL) */
-    char **str;      /* n strings (STR) */
-    double lo, hi;   /* RANDOM: uniform on [lo, hi) */
+    int n;         /* values (list, range; random in a grid: its samples) */
+    double *num;   /* n numbers (NUM, BOOL) */
+    char **str;    /* n strings (STR) */
+    double lo, hi; /* RANDOM: uniform on [lo, hi) */
 } bhl_sweep_axis;
 
 typedef struct bhl_sweep_plot {
@@ -55,32 +55,32 @@ typedef struct bhl_sweep_plot {
 } bhl_sweep_plot;
 
 typedef struct bhl_sweep {
-    char file[BHL_PATH_MAX];          /* the sweep file as given */
+    char file[BHL_PATH_MAX]; /* the sweep file as given */
     char name[64];
     char scenario_path[BHL_PATH_MAX]; /* the base scenario and machine, resolved */
     char machine_path[BHL_PATH_MAX];
-    char inputs_csv[BHL_PATH_MAX];    /* the recorded inputs the scenario names ("": inline) */
-    bhl_jreader *sweep;               /* the sweep file, normalised (base paths into DIR/base) */
-    bhl_jreader *scenario, *machine;  /* the bases, normalised (machine.json, inputs.csv, an
-                                       * absolute mesh_dir) */
-    int sampled;                      /* 0: grid, 1: Latin hypercube */
+    char inputs_csv[BHL_PATH_MAX];   /* the recorded inputs the scenario names ("": inline) */
+    bhl_jreader *sweep;              /* the sweep file, normalised (base paths into DIR/base) */
+    bhl_jreader *scenario, *machine; /* the bases, normalised (machine.json, inputs.csv, an
+                                      * absolute mesh_dir) */
+    int sampled;                     /* 0: grid, 1: Latin hypercube */
     long samples;
     unsigned long long seed;
     int n_axes;
     bhl_sweep_axis axes[BHL_SWEEP_MAX_AXES];
     long n_cases;
-    unsigned *perm;                   /* sampled: n_axes permutations of n_cases strata */
+    unsigned *perm; /* sampled: n_axes permutations of n_cases strata */
     int n_plots;
     bhl_sweep_plot plots[BHL_SWEEP_MAX_PLOTS];
-    char identity[65];                /* SHA-256 of what decides the cases */
+    char identity[65]; /* SHA-256 of what decides the cases */
 } bhl_sweep;
 
 /* one axis' value in one case */
 typedef struct bhl_sweep_value {
-    int type;        /* BHL_SWEEP_NUM, _STR, _BOOL */
+    int type; /* BHL_SWEEP_NUM, _STR, _BOOL */
     double num;
     const char *str;
-    double u;        /* sampled: the unit coordinate in [0, 1) it came from; grid: -1 */
+    double u; /* sampled: the unit coordinate in [0, 1) it came from; grid: -1 */
 } bhl_sweep_value;
 
 /* read and check a sweep file and its bases; NULL with "FILE: key.path: reason" */
@@ -95,8 +95,8 @@ void bhl_sweep_value_text(const bhl_sweep_value *v, char *buf, size_t n);
 void bhl_sweep_params_json(const bhl_sweep *s, long i, char *buf, size_t n);
 
 /* the scenario and machine texts of case i (malloc'ed); 0, or -1 with the message */
-int bhl_sweep_case_texts(const bhl_sweep *s, long i, char **scenario, size_t *slen,
-                         char **machine, size_t *mlen, char *err, size_t errlen);
+int bhl_sweep_case_texts(const bhl_sweep *s, long i, char **scenario, size_t *slen, char **machine,
+                         size_t *mlen, char *err, size_t errlen);
 
 /* checking before anything runs: the values of axis a worth loading alone (every listed value
  * up to a limit, a range's ends, a random axis' bounds): their count */
@@ -128,9 +128,9 @@ typedef struct bhl_case_record {
     int state;
     int exit_code;
     char message[512];
-    double wall_s;        /* of the run (-1 unknown) */
+    double wall_s; /* of the run (-1 unknown) */
     char scenario_sha[65], machine_sha[65];
-    char verb[16];        /* run or render */
+    char verb[16]; /* run or render */
 } bhl_case_record;
 int bhl_sweep_case_state(const char *dir, long i, bhl_case_record *rec);
 
@@ -145,17 +145,17 @@ bhl_sweep *bhl_sweep_load_dir(const char *dir, char *err, size_t errlen);
 /* ---- running cases (exec.c) ---- */
 
 typedef struct bhl_sweep_exec {
-    const char *bhlsim;         /* the bhlsim binary (/proc/self/exe resolved) */
-    const char *dir;            /* the sweep directory */
-    int jobs;                   /* worker processes */
-    int quiet, progress_tty;    /* progress: none, a line updated in place, or lines */
-    int case_plots;             /* run each case with its plots */
-    const char *render;         /* NULL: run every case; "all" or "0,3,10-12": render those */
+    const char *bhlsim;      /* the bhlsim binary (/proc/self/exe resolved) */
+    const char *dir;         /* the sweep directory */
+    int jobs;                /* worker processes */
+    int quiet, progress_tty; /* progress: none, a line updated in place, or lines */
+    int case_plots;          /* run each case with its plots */
+    const char *render;      /* NULL: run every case; "all" or "0,3,10-12": render those */
     volatile sig_atomic_t *stop;
     /* called for every case that ended (OK or FAILED), in the process that ran it */
     void (*done)(void *user, long i, const bhl_case_record *rec);
     void *user;
-    long total, done_before;    /* for the progress line: cases in all, done before this */
+    long total, done_before; /* for the progress line: cases in all, done before this */
     /* what happened, for the caller's summary */
     long ran, ok, failed, crashed, skipped;
 } bhl_sweep_exec;
@@ -174,10 +174,10 @@ int bhl_sweep_render_check(const char *sel, long n_cases);
 /* ---- Slurm (slurm.c) ---- */
 
 typedef struct bhl_slurm_opts {
-    const char *partition;      /* NULL: the cluster's default */
-    long cases_per_task;        /* 0: ceil(pending / 1000) */
-    long throttle;              /* at most this many tasks at once (0: no limit) */
-    const char *bhlsim;         /* the binary the tasks run (absolute) */
+    const char *partition; /* NULL: the cluster's default */
+    long cases_per_task;   /* 0: ceil(pending / 1000) */
+    long throttle;         /* at most this many tasks at once (0: no limit) */
+    const char *bhlsim;    /* the binary the tasks run (absolute) */
     int case_plots;
     const char *render;
 } bhl_slurm_opts;
@@ -186,8 +186,8 @@ typedef struct bhl_slurm_opts {
 int bhl_slurm_available(void);
 /* submit the pending cases as one job array; its id in job (text) */
 int bhl_slurm_submit(const bhl_sweep *s, const char *dir, const long *pending, long n,
-                     const bhl_slurm_opts *o, char *job, size_t jobn, long *tasks,
-                     char *err, size_t errlen);
+                     const bhl_slurm_opts *o, char *job, size_t jobn, long *tasks, char *err,
+                     size_t errlen);
 /* the jobs submitted for DIR that are still queued or running (squeue): their count, and
  * their ids (space separated) in ids; -1 when squeue cannot be asked */
 int bhl_slurm_live_jobs(const char *dir, char *ids, size_t n);
@@ -226,8 +226,8 @@ void bhl_store_points_free(bhl_store_points *pts);
 /* ---- reports (report.c) ---- */
 
 /* every plot of the sweep (results/NAME.png); 0 or -1 with the message */
-int bhl_sweep_plots(const bhl_sweep *s, bhl_store *db, const char *dir,
-                    volatile sig_atomic_t *stop, char *err, size_t errlen);
+int bhl_sweep_plots(const bhl_sweep *s, bhl_store *db, const char *dir, volatile sig_atomic_t *stop,
+                    char *err, size_t errlen);
 /* check a plot against the sweep's axes: 0 or -1 with the message */
 int bhl_sweep_plot_check(const bhl_sweep *s, const bhl_sweep_plot *p, char *err, size_t errlen);
 

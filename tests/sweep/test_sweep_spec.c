@@ -71,13 +71,14 @@ static double num_in(const char *text, const char *path, char *prov, size_t pn)
 static void test_grid(void)
 {
     char err[BHL_ERRLEN];
-    bhl_sweep *s = load("grid.json",
-                        "{\"name\": \"g\", \"scenario\": \"short_lift.json\", \"axes\": ["
-                        "{\"key\": \"hydraulics.valve.main_relief.crack_bar\", \"values\": [200, 215, 225]},"
-                        "{\"key\": \"payload_kg\", \"range\": {\"start\": 0, \"stop\": 1000, \"step\": 250}},"
-                        "{\"key\": \"initial.lift_extension_mm\", \"name\": \"lift0\", "
-                        "\"range\": {\"start\": 400, \"stop\": 450, \"count\": 3}}]}",
-                        err);
+    bhl_sweep *s =
+        load("grid.json",
+             "{\"name\": \"g\", \"scenario\": \"short_lift.json\", \"axes\": ["
+             "{\"key\": \"hydraulics.valve.main_relief.crack_bar\", \"values\": [200, 215, 225]},"
+             "{\"key\": \"payload_kg\", \"range\": {\"start\": 0, \"stop\": 1000, \"step\": 250}},"
+             "{\"key\": \"initial.lift_extension_mm\", \"name\": \"lift0\", "
+             "\"range\": {\"start\": 400, \"stop\": 450, \"count\": 3}}]}",
+             err);
     CHECK(s != NULL);
     if (!s) {
         fprintf(stderr, "%s\n", err);
@@ -131,12 +132,13 @@ static void test_grid(void)
 static void test_scale_curve(void)
 {
     char err[BHL_ERRLEN];
-    bhl_sweep *s = load("scale.json",
-                        "{\"name\": \"c\", \"scenario\": \"short_lift.json\", \"axes\": ["
-                        "{\"key\": \"inputs.lift_spool_mm\", \"op\": \"scale\", \"values\": [0.5, 1]},"
-                        "{\"key\": \"hydraulics.engine.torque_curve.torque_Nm\", \"op\": \"scale\", "
-                        "\"values\": [0.9]}]}",
-                        err);
+    bhl_sweep *s =
+        load("scale.json",
+             "{\"name\": \"c\", \"scenario\": \"short_lift.json\", \"axes\": ["
+             "{\"key\": \"inputs.lift_spool_mm\", \"op\": \"scale\", \"values\": [0.5, 1]},"
+             "{\"key\": \"hydraulics.engine.torque_curve.torque_Nm\", \"op\": \"scale\", "
+             "\"values\": [0.9]}]}",
+             err);
     CHECK(s != NULL);
     if (!s) {
         fprintf(stderr, "%s\n", err);
@@ -158,11 +160,13 @@ static void test_scale_curve(void)
 static void test_lhs(void)
 {
     char err[BHL_ERRLEN];
-    const char *text = "{\"name\": \"l\", \"scenario\": \"short_lift.json\", \"combine\": "
-                       "\"latin_hypercube\", \"samples\": 40, \"seed\": %d, \"axes\": ["
-                       "{\"key\": \"payload_kg\", \"random\": {\"min\": 0, \"max\": 1000}},"
-                       "{\"key\": \"hydraulics.valve.main_relief.crack_bar\", \"random\": {\"min\": 200, \"max\": 228}},"
-                       "{\"key\": \"initial.lift_extension_mm\", \"values\": [400, 420, 440, 460]}]}";
+    const char *text =
+        "{\"name\": \"l\", \"scenario\": \"short_lift.json\", \"combine\": "
+        "\"latin_hypercube\", \"samples\": 40, \"seed\": %d, \"axes\": ["
+        "{\"key\": \"payload_kg\", \"random\": {\"min\": 0, \"max\": 1000}},"
+        "{\"key\": \"hydraulics.valve.main_relief.crack_bar\", \"random\": {\"min\": 200, \"max\": "
+        "228}},"
+        "{\"key\": \"initial.lift_extension_mm\", \"values\": [400, 420, 440, 460]}]}";
     char buf[1024];
     snprintf(buf, sizeof buf, text, 7);
     bhl_sweep *s = load("lhs.json", buf, err);
@@ -224,7 +228,8 @@ static void test_lhs(void)
              err);
     CHECK(s && s->n_cases == 10);
     int strat = 1;
-    for (int k = 0; s && k < 10; k++) strat &= s->axes[0].num[k] >= 10 * k && s->axes[0].num[k] < 10 * (k + 1);
+    for (int k = 0; s && k < 10; k++)
+        strat &= s->axes[0].num[k] >= 10 * k && s->axes[0].num[k] < 10 * (k + 1);
     CHECK(strat);
     bhl_sweep_free(s);
 }
@@ -252,8 +257,8 @@ int main(int argc, char **argv)
     test_grid();
     test_scale_curve();
     test_lhs();
-    const char *names[] = {"grid.json", "scale.json", "lhs.json", "lhs2.json", "lhs3.json",
-                           "rgrid.json"};
+    const char *names[] = {"grid.json", "scale.json", "lhs.json",
+                           "lhs2.json", "lhs3.json",  "rgrid.json"};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
         char p[512];
         snprintf(p, sizeof p, "%s/%s", dir, names[i]);
