@@ -420,6 +420,12 @@ int bhl_sweep_run_cases(const bhl_sweep *s, bhl_sweep_exec *x, const long *cases
         finish(x, &slots[k], status);
         running--;
         progress(s, x, t0, 0);
+        /* a stop asked for while no wait was under way: the runs still going end now */
+        if (x->stop && *x->stop) {
+            stop_all(x, slots, jobs);
+            running = 0;
+            rc = BHL_EINTR;
+        }
     }
     if (running > 0) stop_all(x, slots, jobs);
     if (rc == BHL_OK)

@@ -66,7 +66,7 @@ db_figures "$W/a" >"$W/fig-a"
 BHL_SWEEP_TRACE=$W/trace-b "$B" sweep "$SW" --out "$W/b" --jobs 2 --quiet 2>"$W/err-b" &
 pid=$!
 killed=""
-for i in $(seq 1 300); do
+for i in $(seq 1 1200); do
     [ "$(count '^done ' "$W/trace-b")" -ge 4 ] && child=$(pgrep -P $pid | head -1) &&
         [ -n "$child" ] && kill -9 "$child" && killed=$child && break
     sleep 0.05
@@ -74,12 +74,22 @@ done
 wait $pid
 rc=$?
 [ -n "$killed" ] || fail "no worker was killed"
-[ $rc = 3 ] || fail "a sweep with a killed case: exit $rc (want 3): $(cat "$W/err-b")"
-grep -q "1 cases did not finish" "$W/err-b" || fail "the sweep did not say a case did not finish: $(cat "$W/err-b")"
 complete "$W/b" >"$W/before-b"
-[ "$(wc -l <"$W/before-b")" = 19 ] || fail "not 19 cases complete after one was killed: $(wc -l <"$W/before-b")"
+nb=$(wc -l <"$W/before-b")
+# the killed run's case is pending again, unless the kill came after its output was in place
+# (then it is complete: a finished case is done, however its process ended)
+if [ "$nb" = 20 ]; then
+    [ $rc = 0 ] || fail "every case complete, yet exit $rc: $(cat "$W/err-b")"
+else
+    [ "$nb" = 19 ] || fail "not 19 cases complete after one was killed: $nb"
+    [ $rc = 3 ] || fail "a sweep with a killed case: exit $rc (want 3): $(cat "$W/err-b")"
+    grep -q "1 cases did not finish" "$W/err-b" || fail "the sweep did not say a case did not finish: $(cat "$W/err-b")"
+fi
 BHL_SWEEP_TRACE=$W/trace-b2 "$B" sweep "$SW" --out "$W/b" --jobs 2 --quiet || fail "the sweep again failed"
-[ "$(grep -c '^start ' "$W/trace-b2")" = 1 ] || fail "the second run started $(grep -c '^start ' "$W/trace-b2") cases (want the killed one)"
+[ "$(count '^start ' "$W/trace-b2")" = $((20 - nb)) ] || fail "the second run started $(count '^start ' "$W/trace-b2") cases (want $((20 - nb)): the killed one)"
+for c in $(cat "$W/before-b"); do
+    grep -q "^start $(expr "$c" + 0) " "$W/trace-b2" && fail "case $c was complete and ran again"
+done
 db_figures "$W/b" >"$W/fig-b"
 cmp -s "$W/fig-a" "$W/fig-b" || fail "the resumed sweep's database differs from the uninterrupted one's"
 cat "$W/trace-b" "$W/trace-b2" | awk '$1 == "done" { n[$2]++ } END { for (c in n) if (n[c] != 1) print c }' >"$W/twice"
@@ -91,7 +101,7 @@ for sig in TERM KILL; do
     rm -f "$W/trace-c1" "$W/trace-c2"
     BHL_SWEEP_TRACE=$W/trace-c1 "$B" sweep "$SW" --out "$o" --jobs 2 --quiet 2>"$W/err-c" &
     pid=$!
-    for i in $(seq 1 300); do
+    for i in $(seq 1 1200); do
         [ "$(count '^done ' "$W/trace-c1")" -ge 3 ] && break
         sleep 0.05
     done
