@@ -24,11 +24,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-void bhl_sweep_case_dir(long i, char *buf, size_t n)
-{
-    snprintf(buf, n, "cases/%06ld", i);
-}
-
 /* NAME, or NAME.tmp-PID / NAME.old-PID (a temporary of it) */
 static int is_or_temp(const char *name, const char *want)
 {

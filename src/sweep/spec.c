@@ -860,3 +860,10 @@ int bhl_sweep_probe_values(const bhl_sweep *s, int a, bhl_sweep_value *out, int 
     }
     return n;
 }
+
+/* a case's directory inside the sweep directory (a name only: dir.c, exec.c and store.c
+ * all use it, and it uses nothing of them) */
+void bhl_sweep_case_dir(long i, char *buf, size_t n)
+{
+    snprintf(buf, n, "cases/%06ld", i);
+}

@@ -10,9 +10,10 @@
 #include "fuzz.h"
 
 #include "bhl/bhl.h"
+#include "bhl/checkpoint.h"
 #include "bhl/sim.h"
 #include "common/util.h"
-#include "net/wire.h"
+#include "common/wire.h"
 
 #include <math.h>
 #include <stdio.h>
