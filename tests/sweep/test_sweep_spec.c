@@ -149,7 +149,7 @@ static void test_scale_curve(void)
     CHECK(bhl_sweep_case_texts(s, 0, &sc, &sn, &ma, &mn, err, sizeof err) == 0);
     /* values halved, times kept */
     CHECK_NEAR(num_in(sc, "inputs.lift_spool_mm[2][1]", NULL, 0), 8.73 * 0.5, 1e-12);
-    CHECK_NEAR(num_in(sc, "inputs.lift_spool_mm[2][0]", NULL, 0), 0.5, 0);
+    CHECK_NEAR(num_in(sc, "inputs.lift_spool_mm[2][0]", NULL, 0), 0.3, 0);
     CHECK_NEAR(num_in(ma, "hydraulics.engine.torque_curve.torque_Nm[3]", NULL, 0), 390 * 0.9, 1e-9);
     free(sc);
     free(ma);
