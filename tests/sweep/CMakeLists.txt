@@ -17,4 +17,7 @@ set_tests_properties(test_sweep_slurm PROPERTIES LABELS "sweep;app" TIMEOUT 900
 if(BHL_SANITIZE)
   set_tests_properties(test_sweep_cli test_sweep_local test_sweep_slurm PROPERTIES ENVIRONMENT
                        "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/render/lsan.supp:print_suppressions=0")
+  # the Slurm test's sanitised run is a minute of waiting for the scheduler (its runs are the
+  # local test's); .ci/run's sanitizer stage (-LE slow) leaves it out, ctest -L sweep runs it
+  set_tests_properties(test_sweep_slurm PROPERTIES LABELS "sweep;app;slow")
 endif()
