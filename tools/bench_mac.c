@@ -46,8 +46,20 @@ static double median(double *v, int n)
 
 static volatile uint32_t sink;
 
-enum { OP_CRC_IN, OP_SIGN_IN, OP_VERIFY_IN, OP_CRC_ST, OP_SIGN_ST, OP_VERIFY_ST, OP_DERIVE,
-       OP_CORE_OK, OP_CORE_FORGED, OP_CORE_NEWID, OP_CORE_UNKNOWN, OP_COUNT };
+enum {
+    OP_CRC_IN,
+    OP_SIGN_IN,
+    OP_VERIFY_IN,
+    OP_CRC_ST,
+    OP_SIGN_ST,
+    OP_VERIFY_ST,
+    OP_DERIVE,
+    OP_CORE_OK,
+    OP_CORE_FORGED,
+    OP_CORE_NEWID,
+    OP_CORE_UNKNOWN,
+    OP_COUNT
+};
 static const char *names[OP_COUNT] = {
     "CRC-32 of an input (version 1's check)",
     "sign an input (76 B)",
@@ -67,9 +79,12 @@ int main(int argc, char **argv)
     int runs = 7, steps = 2000;
     long iters = 200000;
     for (int i = 1; i + 1 < argc; i += 2) {
-        if (!strcmp(argv[i], "--runs")) runs = atoi(argv[i + 1]);
-        else if (!strcmp(argv[i], "--iters")) iters = atol(argv[i + 1]);
-        else if (!strcmp(argv[i], "--steps")) steps = atoi(argv[i + 1]);
+        if (!strcmp(argv[i], "--runs"))
+            runs = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--iters"))
+            iters = atol(argv[i + 1]);
+        else if (!strcmp(argv[i], "--steps"))
+            steps = atoi(argv[i + 1]);
     }
     if (runs < 1 || runs > 99 || iters < 1000 || steps < 100) {
         fprintf(stderr, "usage: bench_mac [--runs N] [--iters K] [--steps S]\n");
@@ -117,7 +132,9 @@ int main(int argc, char **argv)
             uint32_t acc = 0;
             for (long k = 0; k < iters; k++) {
                 switch (op) {
-                case OP_CRC_IN: acc += bhl_crc32(0, ib, 52); break;
+                case OP_CRC_IN:
+                    acc += bhl_crc32(0, ib, 52);
+                    break;
                 case OP_SIGN_IN:
                     in.seq = (uint32_t)k;
                     acc += (uint32_t)bhl_net_seal_input(&in, &c2s, ib) + ib[70];
@@ -127,7 +144,9 @@ int main(int argc, char **argv)
                     acc += (uint32_t)bhl_net_open_input(ib, sizeof ib, &c2s, &o);
                     break;
                 }
-                case OP_CRC_ST: acc += bhl_crc32(0, sb, sn - 16); break;
+                case OP_CRC_ST:
+                    acc += bhl_crc32(0, sb, sn - 16);
+                    break;
                 case OP_SIGN_ST:
                     st.seq = (uint32_t)k;
                     acc += (uint32_t)bhl_net_seal_state(&st, &s2c, sb, sizeof sb) + sb[sn - 1];
@@ -154,7 +173,8 @@ int main(int argc, char **argv)
                     acc += (uint32_t)bhl_core_receive(&core, forged, sizeof forged, &peer, 0);
                     break;
                 case OP_CORE_NEWID:
-                    forged[8] = (uint8_t)k, forged[9] = (uint8_t)(k >> 8), forged[10] = (uint8_t)(k >> 16);
+                    forged[8] = (uint8_t)k, forged[9] = (uint8_t)(k >> 8),
+                    forged[10] = (uint8_t)(k >> 16);
                     acc += (uint32_t)bhl_core_receive(&core, forged, sizeof forged, &peer, 0);
                     break;
                 case OP_CORE_UNKNOWN:
@@ -173,7 +193,8 @@ int main(int argc, char **argv)
     printf("bench_mac: HMAC-SHA256 (nettle), tags of %d bytes; medians of %d runs of %ld\n",
            BHL_NET_TAG_SIZE, runs, iters);
     for (int op = 0; op < OP_COUNT; op++) printf("  %-44s %8.0f ns\n", names[op], med[op]);
-    if (core.n.drops[BHL_DROP_NONE] < (uint64_t)iters || core.n.drops[BHL_DROP_AUTH] < (uint64_t)iters)
+    if (core.n.drops[BHL_DROP_NONE] < (uint64_t)iters ||
+        core.n.drops[BHL_DROP_AUTH] < (uint64_t)iters)
         fprintf(stderr, "bench_mac: the core did not see what was meant\n");
     /* a server step with an input and a state, and one with neither */
     bhl_sim_init init = bhl_fake_default_init(m);
@@ -186,7 +207,8 @@ int main(int argc, char **argv)
     o.state_rate_hz = 1;        /* periodic states out of the way ... */
     o.state_max_rate_hz = 1000; /* ... and a state after every input (1 ms apart) */
     bhl_server *srv = bhl_server_create(m, &mc, &init, NULL, &o, err, sizeof err);
-    bhl_client *c = srv ? bhl_client_open("127.0.0.1", bhl_server_port(srv), err, sizeof err) : NULL;
+    bhl_client *c =
+        srv ? bhl_client_open("127.0.0.1", bhl_server_port(srv), err, sizeof err) : NULL;
     if (!srv || !c) {
         fprintf(stderr, "bench_mac: %s\n", err);
         return 4;

@@ -650,8 +650,8 @@ int main(int argc, char **argv)
         }
     }
     if (c.frames == 0 && !c.scenario) c.frames = 120;
-    if ((c.frames < 1 && !c.scenario) || c.frames < 0 || c.runs < 1 || c.runs > MAX_RUNS || c.ro.aa < 0 || c.ro.png.filter < 0 ||
-        c.ro.png.strategy < 0) {
+    if ((c.frames < 1 && !c.scenario) || c.frames < 0 || c.runs < 1 || c.runs > MAX_RUNS ||
+        c.ro.aa < 0 || c.ro.png.filter < 0 || c.ro.png.strategy < 0) {
         usage();
         return 1;
     }

@@ -72,12 +72,18 @@ int main(int argc, char **argv)
     double duration = 600;
     int port = 7771, rt = 0, spin_us = 0;
     for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--bhlsim") && i + 1 < argc) bhlsim = argv[++i];
-        else if (!strcmp(argv[i], "--duration") && i + 1 < argc) duration = atof(argv[++i]);
-        else if (!strcmp(argv[i], "--port") && i + 1 < argc) port = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
-        else if (!strcmp(argv[i], "--rt") && i + 1 < argc) rt = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--spin-us") && i + 1 < argc) spin_us = atoi(argv[++i]);
+        if (!strcmp(argv[i], "--bhlsim") && i + 1 < argc)
+            bhlsim = argv[++i];
+        else if (!strcmp(argv[i], "--duration") && i + 1 < argc)
+            duration = atof(argv[++i]);
+        else if (!strcmp(argv[i], "--port") && i + 1 < argc)
+            port = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--out") && i + 1 < argc)
+            out = argv[++i];
+        else if (!strcmp(argv[i], "--rt") && i + 1 < argc)
+            rt = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--spin-us") && i + 1 < argc)
+            spin_us = atoi(argv[++i]);
         else {
             fprintf(stderr, "usage: soak [--bhlsim PATH] [--duration S] [--port P] [--out DIR] "
                             "[--rt PRIO] [--spin-us US]\n");
@@ -92,8 +98,8 @@ int main(int argc, char **argv)
     char rts[16], spins[16];
     snprintf(rts, sizeof rts, "%d", rt < 0 ? 0 : rt > 99 ? 99 : rt);
     snprintf(spins, sizeof spins, "%d", spin_us < 0 ? 0 : spin_us > 900 ? 900 : spin_us);
-    char *sargv[] = {(char *)bhlsim, "serve",  "--port", ports, "--out",     (char *)out,
-                     "--record",     rec,      "--rt-priority", rts, "--spin-us", spins,
+    char *sargv[] = {(char *)bhlsim, "serve", "--port",        ports, "--out",     (char *)out,
+                     "--record",     rec,     "--rt-priority", rts,   "--spin-us", spins,
                      "--quiet",      NULL};
     pid_t pid;
     if (posix_spawn(&pid, bhlsim, NULL, NULL, sargv, environ) != 0) {
@@ -151,7 +157,8 @@ int main(int argc, char **argv)
             invalid++;
         }
         bhl_state_msg st;
-        while (bhl_client_recv(c, &st, 0) == 1) {}
+        while (bhl_client_recv(c, &st, 0) == 1) {
+        }
         sleep_s(0.005);
         double t = bhl_now() - t0;
         if (t >= next_report) {

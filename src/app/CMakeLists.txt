@@ -5,7 +5,7 @@
 add_library(bhl_app_opts STATIC opts.c)
 bhl_layer_includes(bhl_app_opts app)
 add_executable(bhlsim main.c common.c net_common.c cmd_run.c cmd_check.c cmd_render.c
-               cmd_serve.c cmd_replay.c cmd_drive.c cmd_joystick.c cmd_keygen.c)
+               cmd_serve.c cmd_replay.c cmd_drive.c cmd_joystick.c cmd_keygen.c cmd_sweep.c)
 target_compile_definitions(bhlsim PRIVATE BHL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # the top layer: it may include and link every layer (tools/layers.txt)
 bhl_layer_includes(bhlsim app)

@@ -35,8 +35,7 @@ int cmd_run(int argc, char **argv)
     const app_opt options[] = {
         APP_OPT("--out", APP_PATH, &opts.out_dir, "DIR", "output directory"),
         APP_OPT("--step", APP_NUM, &opts.step, "S",
-                "exchange step, s (overrides the scenario's step_s)", .lo = 1e-5,
-                .hi = 0.01),
+                "exchange step, s (overrides the scenario's step_s)", .lo = 1e-5, .hi = 0.01),
         APP_OPT("--no-plots", APP_FLAG_OFF, &opts.plots, NULL, "skip the plots"),
         APP_OPT("--quiet", APP_FLAG, &quiet, NULL, "no progress or summary on stderr"),
         APP_OPT(

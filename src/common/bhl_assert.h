@@ -31,12 +31,11 @@ _Noreturn static inline void bhl_assert_fail(const char *cond, const char *file,
     abort();
 }
 
-#define BHL_ASSERT(cond)                                                                           \
-    ((cond) ? (void)0 : bhl_assert_fail(#cond, __FILE__, __LINE__, __func__))
+#define BHL_ASSERT(cond) ((cond) ? (void)0 : bhl_assert_fail(#cond, __FILE__, __LINE__, __func__))
 
 #else
 
-#define BHL_ASSERTS_ON 0
+#define BHL_ASSERTS_ON   0
 #define BHL_ASSERT(cond) ((void)sizeof(!(cond)))
 
 #endif

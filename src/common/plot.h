@@ -11,7 +11,7 @@
 #define BHL_PLOT_MAX_SERIES 8
 
 typedef struct bhl_plot_series {
-    const char *title;     /* legend entry */
+    const char *title; /* legend entry */
     /* data from arrays ... */
     const double *x, *y;
     int n;
@@ -24,12 +24,12 @@ typedef struct bhl_plot_series {
 
 typedef struct bhl_plot {
     const char *title;
-    const char *subtitle;  /* smaller line under the title, NULL for none */
+    const char *subtitle;        /* smaller line under the title, NULL for none */
     const char *xlabel, *ylabel; /* with units */
-    double xmin, xmax;     /* equal: automatic; xmax NAN: from xmin up, automatic */
-    double ymin, ymax;     /* likewise */
-    int equal_axes;        /* 1: one unit is as long on both axes (paths) */
-    int width, height;     /* pixels; 0: 960 x 600 */
+    double xmin, xmax;           /* equal: automatic; xmax NAN: from xmin up, automatic */
+    double ymin, ymax;           /* likewise */
+    int equal_axes;              /* 1: one unit is as long on both axes (paths) */
+    int width, height;           /* pixels; 0: 960 x 600 */
     int n_series;
     bhl_plot_series series[BHL_PLOT_MAX_SERIES];
     volatile sig_atomic_t *stop; /* set asynchronously (a signal): gnuplot is ended, -1 */
@@ -40,5 +40,20 @@ int bhl_plot_available(void);
 
 /* draw into png (written to a temporary name, then renamed); 0, or -1 with a message */
 int bhl_plot_write(const bhl_plot *p, const char *png, char *err, size_t errlen);
+
+/* a heat map of z over (x, y): a regular grid (points sorted by y, then x: every (x, y) of the
+ * grid once) drawn as cells, or scattered points drawn coloured by z */
+typedef struct bhl_plot_map {
+    const char *title;
+    const char *xlabel, *ylabel, *zlabel; /* with units */
+    const double *x, *y, *z;
+    int n;
+    int grid;          /* 1: a regular grid; 0: scattered points */
+    int width, height; /* pixels; 0: 960 x 720 */
+    volatile sig_atomic_t *stop;
+} bhl_plot_map;
+
+/* draw into png (a temporary, then renamed); 0, or -1 with a message */
+int bhl_plot_map_write(const bhl_plot_map *m, const char *png, char *err, size_t errlen);
 
 #endif

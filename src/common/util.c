@@ -17,16 +17,26 @@
 const char *bhl_strerror(int status)
 {
     switch (status) {
-    case BHL_OK: return "success";
-    case BHL_EINVAL: return "invalid input";
-    case BHL_ESOLVER: return "the solver failed";
-    case BHL_ENONFINITE: return "the state became non-finite";
-    case BHL_EIO: return "input/output error";
-    case BHL_ENOMEM: return "out of memory";
-    case BHL_EINTR: return "interrupted";
-    case BHL_EUNAVAIL: return "facility unavailable";
-    case BHL_EVERSION: return "unsupported version or another machine";
-    default: return "unknown status";
+    case BHL_OK:
+        return "success";
+    case BHL_EINVAL:
+        return "invalid input";
+    case BHL_ESOLVER:
+        return "the solver failed";
+    case BHL_ENONFINITE:
+        return "the state became non-finite";
+    case BHL_EIO:
+        return "input/output error";
+    case BHL_ENOMEM:
+        return "out of memory";
+    case BHL_EINTR:
+        return "interrupted";
+    case BHL_EUNAVAIL:
+        return "facility unavailable";
+    case BHL_EVERSION:
+        return "unsupported version or another machine";
+    default:
+        return "unknown status";
     }
 }
 
@@ -345,7 +355,8 @@ int bhl_wait_child(int pid, int *status, volatile sig_atomic_t *stop)
         nanosleep(&ts, NULL);
     }
     kill((pid_t)pid, SIGKILL);
-    while (waitpid((pid_t)pid, status, 0) < 0 && errno == EINTR) {}
+    while (waitpid((pid_t)pid, status, 0) < 0 && errno == EINTR) {
+    }
     return 1;
 }
 

@@ -27,8 +27,8 @@
 enum { Q_PUMP, Q_LEAK, Q_RELIEF, Q_ARV, Q_ANTICAV, Q_TANK, Q_E_RELIEF, Q_W_ENGINE, N_QUAD };
 
 static const char *const node_names[BHL_N_COUNT] = {
-    "pump", "pump_hose", "inlet", "lift_p", "carry_over", "bucket_p",
-    "lift_a", "lift_a_hose", "lift_head", "lift_b", "lift_b_hose", "lift_rod",
+    "pump",     "pump_hose",     "inlet",       "lift_p",   "carry_over",    "bucket_p",
+    "lift_a",   "lift_a_hose",   "lift_head",   "lift_b",   "lift_b_hose",   "lift_rod",
     "bucket_a", "bucket_a_hose", "bucket_head", "bucket_b", "bucket_b_hose", "bucket_rod",
 };
 
@@ -39,15 +39,15 @@ const char *bhl_node_name(int node)
 
 /* every element flow at one instant (m^3/s, positive in the direction named) */
 typedef struct flows {
-    double pump_disp, pump_leak, pump_out;       /* D w, leakage, delivered */
-    double hose_p1, hose_p2;                     /* pump -> hose -> inlet */
-    double relief;                               /* inlet -> tank */
-    double lh[2], byp[2];                        /* load-hold check, centre lands (lift, bucket) */
-    double pa[2], pb[2], at[2], bt[2];           /* work passages */
-    double arv[4], acv[4];                       /* per port: A lift, B lift, A bucket, B bucket */
-    double h1[4], h2[4];                         /* port -> hose -> chamber */
-    double dv[4];                                /* chamber volume rates: head, rod, head, rod */
-    double vol[4];                               /* chamber volumes */
+    double pump_disp, pump_leak, pump_out; /* D w, leakage, delivered */
+    double hose_p1, hose_p2;               /* pump -> hose -> inlet */
+    double relief;                         /* inlet -> tank */
+    double lh[2], byp[2];                  /* load-hold check, centre lands (lift, bucket) */
+    double pa[2], pb[2], at[2], bt[2];     /* work passages */
+    double arv[4], acv[4];                 /* per port: A lift, B lift, A bucket, B bucket */
+    double h1[4], h2[4];                   /* port -> hose -> chamber */
+    double dv[4];                          /* chamber volume rates: head, rod, head, rod */
+    double vol[4];                         /* chamber volumes */
     double engine_torque, pump_torque;
 } flows;
 
@@ -55,9 +55,9 @@ struct bhl_circuit {
     const bhl_model *m;
     bhl_integrator *it;
     bhl_solver_opts opts;
-    double t;                 /* time reached */
-    double y[N_STATE];        /* state at t */
-    double q[N_QUAD];         /* quadratures at t */
+    double t;                      /* time reached */
+    double y[N_STATE];             /* state at t */
+    double q[N_QUAD];              /* quadratures at t */
     double vol_fixed[BHL_N_COUNT]; /* volumes of the fixed nodes (chambers: 0) */
     /* inputs over the current step */
     double t0, h;
@@ -66,8 +66,8 @@ struct bhl_circuit {
     /* the states' pressure map (cavitation): y above map_y is the gauge pressure itself; below,
      * p = p_vap + map_d exp((y - map_y)/map_d), which never reaches vapour pressure */
     double map_y, map_d, p_vap; /* Pa (gauge) */
-    int fail_rhs;             /* testing: the right-hand side fails (fault injection) */
-    long retries;             /* exchange steps retried after a solver failure */
+    int fail_rhs;               /* testing: the right-hand side fails (fault injection) */
+    long retries;               /* exchange steps retried after a solver failure */
     char error[512];
 };
 
@@ -108,8 +108,8 @@ static void section_flows(const bhl_hydraulics *h, const bhl_valve_section *s, i
     const bhl_orifice_law *o = &h->orifice;
     const bhl_fluid *fl = &h->fluid;
     F->lh[k] = bhl_pvalve_flow(&s->load_hold, o, fl, p_in - p_gal);
-    double a_byp = bhl_series_area(bhl_passage_area(&s->bypass_1, x),
-                                   bhl_passage_area(&s->bypass_2, x));
+    double a_byp =
+        bhl_series_area(bhl_passage_area(&s->bypass_1, x), bhl_passage_area(&s->bypass_2, x));
     F->byp[k] = bhl_orifice_flow(o, fl, a_byp, p_in - p_next);
     F->pa[k] = bhl_orifice_flow(o, fl, bhl_passage_area(&s->p_a, x), p_gal - p_a);
     F->pb[k] = bhl_orifice_flow(o, fl, bhl_passage_area(&s->p_b, x), p_gal - p_b);
@@ -120,8 +120,8 @@ static void section_flows(const bhl_hydraulics *h, const bhl_valve_section *s, i
 /* one cylinder port: port valves and the hose to the chamber; with an end cushion the hose's
  * second tube is in series with it (the cushion's orifice at penetration s, m) */
 static void port_flows(const bhl_hydraulics *h, const bhl_pvalve *arv, const bhl_pvalve *acv,
-                       const bhl_line *line, const bhl_cushion *cu, double s, int k,
-                       double p_port, double p_hose, double p_ch, double pt, flows *F)
+                       const bhl_line *line, const bhl_cushion *cu, double s, int k, double p_port,
+                       double p_hose, double p_ch, double pt, flows *F)
 {
     const bhl_orifice_law *o = &h->orifice;
     const bhl_fluid *fl = &h->fluid;
@@ -241,17 +241,26 @@ static void node_inflows(const flows *F, double *in)
 /* the circuit's graph: every element joins two states (-1: the tank, a boundary); it fixes
  * which entries of the Jacobian can be non-zero */
 static const int links[][2] = {
-    {BHL_N_PUMP, S_SPEED},          /* pump flow ~ speed, pump torque ~ pressure */
-    {BHL_N_PUMP, BHL_N_PUMP_HOSE},  {BHL_N_PUMP_HOSE, BHL_N_INLET},
-    {BHL_N_INLET, -1},              /* main relief */
-    {BHL_N_INLET, BHL_N_LIFT_P},    {BHL_N_INLET, BHL_N_CARRY},
-    {BHL_N_LIFT_P, BHL_N_LIFT_A},   {BHL_N_LIFT_P, BHL_N_LIFT_B},
-    {BHL_N_CARRY, BHL_N_BUCKET_P},  {BHL_N_CARRY, -1},
-    {BHL_N_BUCKET_P, BHL_N_BUCKET_A}, {BHL_N_BUCKET_P, BHL_N_BUCKET_B},
-    {BHL_N_LIFT_A, BHL_N_LIFT_A_HOSE}, {BHL_N_LIFT_A_HOSE, BHL_N_LIFT_HEAD},
-    {BHL_N_LIFT_B, BHL_N_LIFT_B_HOSE}, {BHL_N_LIFT_B_HOSE, BHL_N_LIFT_ROD},
-    {BHL_N_BUCKET_A, BHL_N_BUCKET_A_HOSE}, {BHL_N_BUCKET_A_HOSE, BHL_N_BUCKET_HEAD},
-    {BHL_N_BUCKET_B, BHL_N_BUCKET_B_HOSE}, {BHL_N_BUCKET_B_HOSE, BHL_N_BUCKET_ROD},
+    {BHL_N_PUMP, S_SPEED}, /* pump flow ~ speed, pump torque ~ pressure */
+    {BHL_N_PUMP, BHL_N_PUMP_HOSE},
+    {BHL_N_PUMP_HOSE, BHL_N_INLET},
+    {BHL_N_INLET, -1}, /* main relief */
+    {BHL_N_INLET, BHL_N_LIFT_P},
+    {BHL_N_INLET, BHL_N_CARRY},
+    {BHL_N_LIFT_P, BHL_N_LIFT_A},
+    {BHL_N_LIFT_P, BHL_N_LIFT_B},
+    {BHL_N_CARRY, BHL_N_BUCKET_P},
+    {BHL_N_CARRY, -1},
+    {BHL_N_BUCKET_P, BHL_N_BUCKET_A},
+    {BHL_N_BUCKET_P, BHL_N_BUCKET_B},
+    {BHL_N_LIFT_A, BHL_N_LIFT_A_HOSE},
+    {BHL_N_LIFT_A_HOSE, BHL_N_LIFT_HEAD},
+    {BHL_N_LIFT_B, BHL_N_LIFT_B_HOSE},
+    {BHL_N_LIFT_B_HOSE, BHL_N_LIFT_ROD},
+    {BHL_N_BUCKET_A, BHL_N_BUCKET_A_HOSE},
+    {BHL_N_BUCKET_A_HOSE, BHL_N_BUCKET_HEAD},
+    {BHL_N_BUCKET_B, BHL_N_BUCKET_B_HOSE},
+    {BHL_N_BUCKET_B_HOSE, BHL_N_BUCKET_ROD},
 };
 
 static void jacobian_pattern(unsigned char *pat)
@@ -328,8 +337,8 @@ static int quad(double t, const double *y, double *qdot, void *user)
     qdot[Q_ARV] = arv;
     qdot[Q_ANTICAV] = acv;
     const bhl_valve_section *L = &h->lift_valve, *B = &h->bucket_valve;
-    double a_byp = bhl_series_area(bhl_passage_area(&B->bypass_1, xb),
-                                   bhl_passage_area(&B->bypass_2, xb));
+    double a_byp =
+        bhl_series_area(bhl_passage_area(&B->bypass_1, xb), bhl_passage_area(&B->bypass_2, xb));
     qdot[Q_TANK] = bhl_orifice_flow(o, fl, bhl_passage_area(&L->a_t, xl), p[BHL_N_LIFT_A] - pt) +
                    bhl_orifice_flow(o, fl, bhl_passage_area(&L->b_t, xl), p[BHL_N_LIFT_B] - pt) +
                    bhl_orifice_flow(o, fl, bhl_passage_area(&B->a_t, xb), p[BHL_N_BUCKET_A] - pt) +
@@ -341,7 +350,7 @@ static int quad(double t, const double *y, double *qdot, void *user)
 bhl_solver_opts bhl_solver_default(void)
 {
     bhl_solver_opts o;
-    o.rtol = 1e-5;          /* field notes: 0.1 bar against an rtol-1e-9 reference */
+    o.rtol = 1e-5;           /* field notes: 0.1 bar against an rtol-1e-9 reference */
     o.atol_pressure = 100.0; /* 1 mbar */
     o.atol_speed = 1e-4;
     /* restarted every 0.1 s: a state saved there resumes bit-exactly (its history is gone
@@ -378,10 +387,10 @@ static void update_outputs(bhl_circuit *c)
     o->lift_rod_flow = F.h2[1];
     o->bucket_head_flow = F.h2[2];
     o->bucket_rod_flow = F.h2[3];
-    o->lift_force = o->p[BHL_N_LIFT_HEAD] * h->lift.area_head -
-                    o->p[BHL_N_LIFT_ROD] * h->lift.area_rod;
-    o->bucket_force = o->p[BHL_N_BUCKET_HEAD] * h->bucket.area_head -
-                      o->p[BHL_N_BUCKET_ROD] * h->bucket.area_rod;
+    o->lift_force =
+        o->p[BHL_N_LIFT_HEAD] * h->lift.area_head - o->p[BHL_N_LIFT_ROD] * h->lift.area_rod;
+    o->bucket_force =
+        o->p[BHL_N_BUCKET_HEAD] * h->bucket.area_head - o->p[BHL_N_BUCKET_ROD] * h->bucket.area_rod;
     o->vol_pump = c->q[Q_PUMP];
     o->vol_leak = c->q[Q_LEAK];
     o->vol_relief = c->q[Q_RELIEF];
@@ -445,8 +454,7 @@ bhl_circuit *bhl_circuit_create(const bhl_model *m, const bhl_circuit_init *init
     c->y[BHL_N_LIFT_B] = c->y[BHL_N_LIFT_B_HOSE] = c->y[BHL_N_LIFT_ROD] = init->p_lift_rod;
     c->y[BHL_N_BUCKET_A] = c->y[BHL_N_BUCKET_A_HOSE] = c->y[BHL_N_BUCKET_HEAD] =
         init->p_bucket_head;
-    c->y[BHL_N_BUCKET_B] = c->y[BHL_N_BUCKET_B_HOSE] = c->y[BHL_N_BUCKET_ROD] =
-        init->p_bucket_rod;
+    c->y[BHL_N_BUCKET_B] = c->y[BHL_N_BUCKET_B_HOSE] = c->y[BHL_N_BUCKET_ROD] = init->p_bucket_rod;
     c->y[S_SPEED] = init->engine_speed > 0 ? init->engine_speed : h->engine.low_idle;
     c->u0.x_lift = c->u1.x_lift = init->x_lift;
     c->u0.x_bucket = c->u1.x_bucket = init->x_bucket;
@@ -493,8 +501,8 @@ static int on_restart_grid(double t, double interval)
     return q >= 1 && fabs(t - q * interval) < 1e-9;
 }
 
-int bhl_circuit_advance_to(bhl_circuit *c, const bhl_circuit_input *u0,
-                           const bhl_circuit_input *u1, double t1)
+int bhl_circuit_advance_to(bhl_circuit *c, const bhl_circuit_input *u0, const bhl_circuit_input *u1,
+                           double t1)
 {
     c->u0 = *u0;
     c->u1 = *u1;

@@ -19,8 +19,8 @@ double bhl_cyl_friction(const bhl_cylinder *c, double v, double pa, double pb)
 {
     /* |v| <= v_th: linear through zero with the slope that meets the law at v_th */
     if (fabs(v) <= c->v_threshold) {
-        double k = bhl_cyl_friction_coulomb(c, c->v_threshold, pa, pb) / c->v_threshold +
-                   c->f_viscous;
+        double k =
+            bhl_cyl_friction_coulomb(c, c->v_threshold, pa, pb) / c->v_threshold + c->f_viscous;
         return k * v;
     }
     /* eq. 3.1: (F_C (1 + (K_brk - 1) exp(-c_v |v|))) sign(v) + f_v v */
@@ -107,8 +107,10 @@ static double cushion_dp(const bhl_cushion *c, const bhl_orifice_law *o, const b
     d = 0.5 * (lo + hi);
     for (int i = 0; i < 60; i++) {
         double g = orifice_slope(o, f, bhl_pvalve_area(v, d) + ac, da, d, &s) - q;
-        if (g > 0) hi = d;
-        else lo = d;
+        if (g > 0)
+            hi = d;
+        else
+            lo = d;
         double next = d - g / s;
         if (!(next >= lo && next <= hi)) next = 0.5 * (lo + hi);
         double step = next - d;
@@ -144,8 +146,10 @@ double bhl_cushion_flow(const bhl_cushion *c, const bhl_line *l, double length,
     for (int i = 0; i < 60; i++) {
         double h = bhl_tube_dp_slope(l, f, length, q, &st) + cushion_dp(c, o, f, ac, q, &sc) - dp;
         if (h == 0) break;
-        if ((h > 0) == (dp > 0)) hi = q;
-        else lo = q;
+        if ((h > 0) == (dp > 0))
+            hi = q;
+        else
+            lo = q;
         double next = q - h / (st + sc);
         if (!(next >= fmin(lo, hi) && next <= fmax(lo, hi))) next = 0.5 * (lo + hi);
         double step = next - q;

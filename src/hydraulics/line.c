@@ -70,9 +70,9 @@ double bhl_tube_dp_slope(const bhl_line *l, const bhl_fluid *f, double length, d
         dfr = sl;
     }
     double dF = 2.0 * fr * re + re * re * dfr; /* d(f Re^2)/dRe */
-    *slope = lt * f->density * f->viscosity * f->viscosity / (2.0 * l->diameter * l->diameter *
-                                                                l->diameter) *
-             dF * l->diameter / (area * f->viscosity);
+    *slope = lt * f->density * f->viscosity * f->viscosity /
+             (2.0 * l->diameter * l->diameter * l->diameter) * dF * l->diameter /
+             (area * f->viscosity);
     return fr * lt / l->diameter * f->density / (2.0 * area * area) * q * fabs(q);
 }
 

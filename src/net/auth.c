@@ -309,9 +309,9 @@ int bhl_key_generate(const char *path, int force, uint8_t key[BHL_NET_KEY_SIZE],
         return errno == ENOTDIR || errno == ENAMETOOLONG || errno == ELOOP ? BHL_EINVAL : BHL_EIO;
     }
     if (exists) {
-        const char *what = S_ISLNK(st.st_mode)   ? "a symbolic link"
-                           : S_ISDIR(st.st_mode) ? "a directory"
-                           : S_ISFIFO(st.st_mode) ? "a FIFO"
+        const char *what = S_ISLNK(st.st_mode)                          ? "a symbolic link"
+                           : S_ISDIR(st.st_mode)                        ? "a directory"
+                           : S_ISFIFO(st.st_mode)                       ? "a FIFO"
                            : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device"
                            : S_ISSOCK(st.st_mode)                       ? "a socket"
                            : S_ISREG(st.st_mode)                        ? NULL

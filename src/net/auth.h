@@ -25,8 +25,7 @@ int bhl_net_open_input(const uint8_t *buf, size_t len, const bhl_hmac *k, bhl_in
 size_t bhl_net_seal_state(const bhl_state_msg *st, const bhl_hmac *k, uint8_t *buf, size_t cap);
 int bhl_net_open_state(const uint8_t *buf, size_t len, const bhl_hmac *k, bhl_state_msg *out);
 size_t bhl_net_seal_control(const bhl_control_msg *m, const bhl_hmac *k, uint8_t *buf);
-int bhl_net_open_control(const uint8_t *buf, size_t len, const bhl_hmac *k,
-                         bhl_control_msg *out);
+int bhl_net_open_control(const uint8_t *buf, size_t len, const bhl_hmac *k, bhl_control_msg *out);
 
 /* ---------------------------------------------------------------- session keys */
 
@@ -59,8 +58,8 @@ void bhl_window_mark(bhl_window *w, uint32_t seq);
 /* ---------------------------------------------------------------- key files */
 
 /* "bhlsim-key-1 " then 64 hexadecimal digits, one line; lines starting with # are comments */
-#define BHL_KEY_TAG       "bhlsim-key-1"
-#define BHL_KEY_FILE_MAX  4096 /* bytes: a key file is one short line and a comment */
+#define BHL_KEY_TAG      "bhlsim-key-1"
+#define BHL_KEY_FILE_MAX 4096 /* bytes: a key file is one short line and a comment */
 
 /* read a key file: BHL_OK, or BHL_EINVAL with "PATH: reason" (not a regular file, readable
  * by group or others, not a key file, the all-zero key) or BHL_EIO (cannot read) */

@@ -22,14 +22,14 @@ struct bhl_client {
     uint32_t seq;
     /* keys: the pre-shared key's MAC, the hello keys (challenge 0), the session's */
     bhl_hmac psk, hello_c2s, hello_s2c, sess_c2s, sess_s2c;
-    uint64_t challenge;       /* 0: none yet (inputs are hellos) */
-    bhl_window window;        /* the session's state sequence numbers */
+    uint64_t challenge; /* 0: none yet (inputs are hellos) */
+    bhl_window window;  /* the session's state sequence numbers */
     int window_started;
     uint32_t last_control_seq; /* the input the newest control answered */
     uint32_t last_applied;     /* the input the newest state applied */
     int holder, busy, peer_version;
-    double unanswered_s;       /* monotonic time of the first datagram sent since the last
-                                  authentic answer (0: none) */
+    double unanswered_s; /* monotonic time of the first datagram sent since the last
+                            authentic answer (0: none) */
     unsigned long controls;
     unsigned long drops[BHL_DROP_COUNT];
     uint8_t buf[2048];
@@ -253,7 +253,8 @@ int bhl_client_recv(bhl_client *c, bhl_state_msg *st, double timeout_s)
         if (r == 0) {
             /* nothing authentic came for a while to what we sent: hello again (a server
              * restarted, a session that ended or was taken over) */
-            if (c->challenge && c->unanswered_s && mono_s() - c->unanswered_s > BHL_CLIENT_REHELLO_S) {
+            if (c->challenge && c->unanswered_s &&
+                mono_s() - c->unanswered_s > BHL_CLIENT_REHELLO_S) {
                 c->challenge = 0;
                 c->holder = 0;
                 c->unanswered_s = 0;

@@ -40,11 +40,11 @@ int bhl_peer_equal(const bhl_peer *a, const bhl_peer *b);
 void bhl_peer_format(const bhl_peer *p, char *buf, size_t len);
 
 typedef struct bhl_core_opts {
-    int64_t watchdog_ns;                /* no valid input this long -> neutral, ns */
-    int64_t holder_timeout_ns;          /* no valid input this long -> the session is free, ns */
-    uint8_t key[BHL_NET_KEY_SIZE];      /* pre-shared key; all zero: no key (loopback only) */
-    uint8_t seed[BHL_NET_KEY_SIZE];     /* secret seed of the challenges (the server draws it
-                                           from getrandom; fixed in tests and fuzzing) */
+    int64_t watchdog_ns;            /* no valid input this long -> neutral, ns */
+    int64_t holder_timeout_ns;      /* no valid input this long -> the session is free, ns */
+    uint8_t key[BHL_NET_KEY_SIZE];  /* pre-shared key; all zero: no key (loopback only) */
+    uint8_t seed[BHL_NET_KEY_SIZE]; /* secret seed of the challenges (the server draws it
+                                       from getrandom; fixed in tests and fuzzing) */
 } bhl_core_opts;
 
 /* what to do at a step boundary */
@@ -82,8 +82,8 @@ typedef struct bhl_core {
     const bhl_operator_def *op;
     /* keys: the pre-shared key's and the challenge generator's MAC contexts */
     bhl_hmac psk, seed;
-    uint64_t challenge;        /* the current challenge: opens the next session */
-    uint64_t challenges;       /* challenges generated */
+    uint64_t challenge;  /* the current challenge: opens the next session */
+    uint64_t challenges; /* challenges generated */
     /* the session: has_session once one was opened (it may have ended), has_holder while live */
     int has_session;
     int has_holder;
@@ -91,7 +91,7 @@ typedef struct bhl_core {
     uint32_t holder_id;
     uint64_t session_challenge; /* the challenge it was opened with */
     bhl_hmac holder_c2s, holder_s2c;
-    bhl_window window;          /* the holder's sequence numbers */
+    bhl_window window;     /* the holder's sequence numbers */
     uint32_t last_seq;     /* of the holder's newest accepted datagram (window.top) */
     uint32_t last_buttons; /* of the holder's last accepted datagram */
     int64_t last_valid_ns; /* the holder's last accepted datagram (or the start) */

@@ -161,8 +161,10 @@ int bhl_drive_run(bhl_client *c, const bhl_operator_def *op, const bhl_series *t
         double quiet = now_s() - w.last_state_s;
         if (quiet > o->lost_timeout_s || w.lost) {
             if (w.lost == 1)
-                snprintf(err, errlen, "drive: lost the session at %.2f s of %.2f s: another "
-                         "client holds it", t, duration);
+                snprintf(err, errlen,
+                         "drive: lost the session at %.2f s of %.2f s: another "
+                         "client holds it",
+                         t, duration);
             else if (w.lost == 2)
                 snprintf(err, errlen, "drive: the server restarted at %.2f s of %.2f s", t,
                          duration);

@@ -256,8 +256,7 @@ size_t bhl_net_encode_notice(uint8_t *buf)
 size_t bhl_net_state_size(int n_bodies, int n_pins, int n_nodes)
 {
     return (size_t)BHL_NET_STATE_HEADER + 8u * BHL_NET_STATE_SCALARS + 40u * BHL_NET_CYLINDERS +
-           8u * (size_t)n_nodes + 24u * (size_t)n_bodies + 16u * (size_t)n_pins +
-           BHL_NET_TAG_SIZE;
+           8u * (size_t)n_nodes + 24u * (size_t)n_bodies + 16u * (size_t)n_pins + BHL_NET_TAG_SIZE;
 }
 
 static int counts_ok(int n_bodies, int n_pins, int n_nodes)

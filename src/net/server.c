@@ -318,8 +318,8 @@ bhl_server *bhl_server_create(const bhl_model *m, const bhl_machine *mc, const b
         bhl_design_case design;
         char why[256];
         if (init && m->mech.n_joints == mc->n_pins &&
-            bhl_kin_design_case(m, init->bucket_ext, init->payload_kg, &design, why,
-                                sizeof why) == 0)
+            bhl_kin_design_case(m, init->bucket_ext, init->payload_kg, &design, why, sizeof why) ==
+                0)
             bhl_metrics_config_design(&mcfg, &design.s);
     }
     bhl_metrics_init(&s->metrics, &mcfg);
@@ -355,7 +355,8 @@ bhl_server *bhl_server_create(const bhl_model *m, const bhl_machine *mc, const b
     s->next_periodic_ns = s->start_ns;
     if (s->keyed)
         log_line(s, "every datagram authenticated with the key %s%s", s->fingerprint,
-                 bhl_net_addr_is_loopback(s->bind_addr) == 1 ? "" : " (reachable beyond this host)");
+                 bhl_net_addr_is_loopback(s->bind_addr) == 1 ? ""
+                                                             : " (reachable beyond this host)");
     else
         log_line(s, "no key: loopback only, any local process can drive the machine");
     return s;
@@ -549,8 +550,9 @@ static void log_events(bhl_server *s, const bhl_core_cmd *cmd)
         log_line(s,
                  "protocol version: %llu datagram%s of version %u refused, the last from %s; "
                  "this server speaks version %d (the client is another bhlsim version)",
-                 (unsigned long long)(nv - s->logged_version), nv - s->logged_version == 1 ? "" : "s",
-                 s->core.version_seen, who, BHL_NET_VERSION);
+                 (unsigned long long)(nv - s->logged_version),
+                 nv - s->logged_version == 1 ? "" : "s", s->core.version_seen, who,
+                 BHL_NET_VERSION);
         s->logged_version = nv;
         s->last_version_log_ns = t;
     }
@@ -703,15 +705,14 @@ static void enter_realtime(bhl_server *s)
     if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
         log_line(s, "rt priority %d not granted (%s); running with normal scheduling",
                  s->o.rt_priority, strerror(errno));
-    /* locked as touched (MCL_ONFAULT): the loop's pages never page out, and the mapped but
-     * unused libraries (Mesa's LLVM, some 200 MB) are not pulled into memory */
+        /* locked as touched (MCL_ONFAULT): the loop's pages never page out, and the mapped but
+         * unused libraries (Mesa's LLVM, some 200 MB) are not pulled into memory */
 #ifdef MCL_ONFAULT
     int flags = MCL_CURRENT | MCL_FUTURE | MCL_ONFAULT;
 #else
     int flags = MCL_CURRENT | MCL_FUTURE;
 #endif
-    if (mlockall(flags) != 0)
-        log_line(s, "memory not locked (%s)", strerror(errno));
+    if (mlockall(flags) != 0) log_line(s, "memory not locked (%s)", strerror(errno));
 }
 
 int bhl_server_run(bhl_server *s, volatile sig_atomic_t *stop)

@@ -38,8 +38,8 @@ typedef struct bhl_machine {
     /* to the checkpoint (the reset-to-checkpoint button); NULL: not offered */
     int (*restore)(void *ctx);
     uint32_t restore_crc; /* CRC-32 of that checkpoint's state (recorded with each restore) */
-    double step_s; /* fixed step, s */
-    int n_bodies;  /* bodies and pins reported (the mechanism's counts) */
+    double step_s;        /* fixed step, s */
+    int n_bodies;         /* bodies and pins reported (the mechanism's counts) */
     int n_pins;
 } bhl_machine;
 
@@ -98,11 +98,11 @@ typedef struct bhl_server_stats {
     uint64_t busy_replies;      /* control datagrams saying another client holds the session */
     uint64_t handshake_replies; /* control datagrams giving a challenge to a free session */
     uint64_t version_notices;   /* notices answering datagrams of another version */
-    bhl_core_counters input; /* by reason, sessions, watchdog, resets */
-    bhl_hist jitter;         /* wake-up lateness past each deadline, s */
-    bhl_hist work;           /* step work: drain, core, machine, record, send, s */
-    bhl_hist latency;        /* input datagram read -> first state reflecting it sent, s */
-    bhl_hist apply_latency;  /* input applied at a step boundary -> that state sent, s */
+    bhl_core_counters input;    /* by reason, sessions, watchdog, resets */
+    bhl_hist jitter;            /* wake-up lateness past each deadline, s */
+    bhl_hist work;              /* step work: drain, core, machine, record, send, s */
+    bhl_hist latency;           /* input datagram read -> first state reflecting it sent, s */
+    bhl_hist apply_latency;     /* input applied at a step boundary -> that state sent, s */
 } bhl_server_stats;
 
 /* ---------------------------------------------------------------- the server */

@@ -292,8 +292,9 @@ static int check_args(const bhl_model *m, double lift_ext, double bucket_ext, do
     for (int k = 0; k < 2; k++) {
         if (act[k]->slider_joint < 0) continue;
         if (!(isfinite(ext[k]) && ext[k] >= 0 && ext[k] <= cyl[k]->stroke)) {
-            snprintf(err, errlen, "mechanism: %s cylinder extension %g m outside the stroke 0..%g m",
-                     name[k], ext[k], cyl[k]->stroke);
+            snprintf(err, errlen,
+                     "mechanism: %s cylinder extension %g m outside the stroke 0..%g m", name[k],
+                     ext[k], cyl[k]->stroke);
             return -1;
         }
     }

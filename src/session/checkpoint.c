@@ -15,7 +15,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#define MAGIC "BHLSTATE"
+#define MAGIC   "BHLSTATE"
 #define VERSION 1u
 /* magic, version, count, machine sha256, the settings a continued state must share (the
  * BHL_SET_STATE ones of BHL_SIM_SETTINGS: step, payload; f64 each), time, step index */
@@ -28,8 +28,7 @@
 _Static_assert(HEADER == 112, "a setting a state must share is a new state file version");
 #define MAX_DOUBLES 65536
 
-int bhl_sim_save_afile(const bhl_sim *s, const char *path, bhl_afile *f, char *err,
-                       size_t errlen)
+int bhl_sim_save_afile(const bhl_sim *s, const char *path, bhl_afile *f, char *err, size_t errlen)
 {
     int n = bhl_sim_state_size(s);
     size_t len = HEADER + 8 * (size_t)n + 4;
@@ -133,8 +132,8 @@ int bhl_sim_restore(bhl_sim *s, const char *path, char *err, size_t errlen)
      * the bytes read */
     size_t len = 0;
     char rerr[BHL_ERRLEN];
-    uint8_t *b = (uint8_t *)bhl_read_capped(path, HEADER + 8 * MAX_DOUBLES + 4, &len, rerr,
-                                            sizeof rerr);
+    uint8_t *b =
+        (uint8_t *)bhl_read_capped(path, HEADER + 8 * MAX_DOUBLES + 4, &len, rerr, sizeof rerr);
     if (!b) {
         int e = errno;
         if (e == EFBIG) {
@@ -163,8 +162,10 @@ int bhl_sim_restore(bhl_sim *s, const char *path, char *err, size_t errlen)
         if (count <= MAX_DOUBLES && len < want)
             snprintf(err, errlen, "%s: truncated (%zu of %zu bytes)", path, len, want);
         else if (count <= MAX_DOUBLES && len > want)
-            snprintf(err, errlen, "%s: %zu bytes after the end of the state (two files run "
-                     "together?)", path, len - want);
+            snprintf(err, errlen,
+                     "%s: %zu bytes after the end of the state (two files run "
+                     "together?)",
+                     path, len - want);
         else
             snprintf(err, errlen, "%s: corrupt (CRC mismatch)", path);
         rc = BHL_EINVAL;
@@ -173,8 +174,10 @@ int bhl_sim_restore(bhl_sim *s, const char *path, char *err, size_t errlen)
                  bhl_get_u32(b + 8), VERSION);
         rc = BHL_EVERSION;
     } else if (memcmp(b + 16, m->sha256, 64) != 0) {
-        snprintf(err, errlen, "%s: saved for another machine description (sha256 %.12s..., this "
-                 "one %.12s...)", path, (const char *)(b + 16), m->sha256);
+        snprintf(err, errlen,
+                 "%s: saved for another machine description (sha256 %.12s..., this "
+                 "one %.12s...)",
+                 path, (const char *)(b + 16), m->sha256);
         rc = BHL_EVERSION;
     } else if (!shares_settings(b, s)) {
         shared_mismatch(b, s, path, err, errlen);

@@ -293,8 +293,8 @@ void bhl_metrics_json(const bhl_metrics *mt, FILE *f, int indent)
                 "%.3f, \"axial_kN\": %.3f, \"design_kN\": %.3f, \"ratio\": %.3f, \"pin\": \"%s\", "
                 "\"peak_kN\": %.3f, \"pin_ratio\": %.3f}",
                 i ? ", " : "", im->time, im->cylinder ? "bucket" : "lift",
-                im->end ? "extended" : "retracted", im->speed, 1e-3 * im->axial,
-                1e-3 * im->design, im->ratio, name, 1e-3 * im->peak, im->pin_ratio);
+                im->end ? "extended" : "retracted", im->speed, 1e-3 * im->axial, 1e-3 * im->design,
+                im->ratio, name, 1e-3 * im->peak, im->pin_ratio);
     }
     fprintf(f, "]},\n");
     fprintf(f, "%*s\"watchdog_time_s\": %.3f,\n", in, "", mt->watchdog_time);

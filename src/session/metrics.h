@@ -45,7 +45,7 @@ typedef struct bhl_metrics_config {
     double fuel_density;    /* kg/m^3 */
     double pump_efficiency; /* total efficiency at the nominal point, - (relief fuel share) */
     int n_pins;             /* joints monitored (<= BHL_MAX_JOINTS) */
-    double design_force[BHL_MAX_JOINTS];         /* static design load per pin, N; 0: none */
+    double design_force[BHL_MAX_JOINTS]; /* static design load per pin, N; 0: none */
     int pin_skip[BHL_MAX_JOINTS]; /* 1: not a pin (a cylinder's slider): never the impact's pin */
     double cyl_design_force[2];   /* lift, bucket: system pressure x head area, N; 0: none */
     char pin_name[BHL_MAX_JOINTS][BHL_NAME_LEN]; /* for the summary; "" -> "pin_<i>" */
@@ -65,16 +65,16 @@ typedef struct bhl_metrics_cycle {
 } bhl_metrics_cycle;
 
 typedef struct bhl_metrics_impact {
-    double time;  /* contact, s of session time */
-    int cylinder; /* 0 lift, 1 bucket */
-    int end;      /* 0 retracted stop, 1 extended stop */
-    double speed; /* approach speed, m/s */
-    double axial; /* the cylinder's axial force of largest magnitude in the window (sub-step
-                   * values), + pushes the rod out, N */
+    double time;   /* contact, s of session time */
+    int cylinder;  /* 0 lift, 1 bucket */
+    int end;       /* 0 retracted stop, 1 extended stop */
+    double speed;  /* approach speed, m/s */
+    double axial;  /* the cylinder's axial force of largest magnitude in the window (sub-step
+                    * values), + pushes the rod out, N */
     double design; /* the cylinder's design force, N (0: none) */
-    double ratio; /* |axial| / design (0: no design force) */
-    int pin;      /* the pin (revolute joint) with the largest peak load in the window, -1 none */
-    double peak;  /* its peak load in the window (sub-step values), N */
+    double ratio;  /* |axial| / design (0: no design force) */
+    int pin;       /* the pin (revolute joint) with the largest peak load in the window, -1 none */
+    double peak;   /* its peak load in the window (sub-step values), N */
     double pin_ratio; /* its peak / its static design load (0: none) */
 } bhl_metrics_impact;
 
@@ -96,7 +96,7 @@ typedef struct bhl_metrics {
     /* fuel */
     double engine_work;
     /* impacts */
-    uint64_t impacts, overloads; /* overloads: impacts with ratio > 1 */
+    uint64_t impacts, overloads;    /* overloads: impacts with ratio > 1 */
     double worst_ratio, worst_peak; /* largest impact ratio; largest pin peak of any impact, N */
     bhl_metrics_impact impact[BHL_METRICS_MAX_IMPACTS];
     int window_open[2]; /* per cylinder: an impact window is running */

@@ -34,8 +34,8 @@ struct bhl_outputs {
     int ncol;
     double *prev, *cur, *row; /* column buffers */
     double prev_t;
-    double t_offset;          /* session time at the machine's last reset, s */
-    long next_sample;         /* index of the next sample time */
+    double t_offset;  /* session time at the machine's last reset, s */
+    long next_sample; /* index of the next sample time */
     /* statistics over every step */
     double x0, lift_start, end_of_stroke, max_head_flow;
     double pin_peak[BHL_MAX_JOINTS], pin_peak_t[BHL_MAX_JOINTS];
@@ -164,8 +164,7 @@ int bhl_outputs_step(bhl_outputs *o)
         if (w > 1 - 1e-9) /* a sample on a step: its values exactly */
             memcpy(o->row, o->cur, sizeof(double) * (size_t)o->ncol);
         else
-            for (int i = 0; i < o->ncol; i++)
-                o->row[i] = o->prev[i] + (o->cur[i] - o->prev[i]) * w;
+            for (int i = 0; i < o->ncol; i++) o->row[i] = o->prev[i] + (o->cur[i] - o->prev[i]) * w;
         o->row[0] = ts;
         o->row[BHL_TS_WARNINGS] = o->cur[BHL_TS_WARNINGS];
         if (bhl_csv_write(o->csv, o->m, o->row)) return -1;
@@ -178,8 +177,10 @@ int bhl_outputs_step(bhl_outputs *o)
 /* a JSON number, null when not finite */
 static void jnum(FILE *f, const char *fmt, double v)
 {
-    if (isfinite(v)) fprintf(f, fmt, v);
-    else fputs("null", f);
+    if (isfinite(v))
+        fprintf(f, fmt, v);
+    else
+        fputs("null", f);
 }
 
 /* a JSON string with the characters that need it escaped */
@@ -188,9 +189,12 @@ static void jstr(FILE *f, const char *s)
     fputc('"', f);
     for (; *s; s++) {
         unsigned char c = (unsigned char)*s;
-        if (c == '"' || c == '\\') fprintf(f, "\\%c", c);
-        else if (c < 0x20) fprintf(f, "\\u%04x", c);
-        else fputc(c, f);
+        if (c == '"' || c == '\\')
+            fprintf(f, "\\%c", c);
+        else if (c < 0x20)
+            fprintf(f, "\\u%04x", c);
+        else
+            fputc(c, f);
     }
     fputc('"', f);
 }
@@ -209,11 +213,15 @@ static int write_summary(bhl_outputs *o, const bhl_run_result *res, const char *
     fprintf(f, "  \"duration_s\": %.6g,\n  \"step_s\": %.6g,\n  \"payload_kg\": %.6g,\n",
             o->sc->duration, bhl_sim_step_size(o->sim), o->sc->payload_kg);
     fputs("  \"end_of_stroke_s\": ", f);
-    if (res->end_of_stroke >= 0) jnum(f, "%.4f", res->end_of_stroke);
-    else fputs("null", f);
+    if (res->end_of_stroke >= 0)
+        jnum(f, "%.4f", res->end_of_stroke);
+    else
+        fputs("null", f);
     fputs(",\n  \"lift_start_s\": ", f);
-    if (res->lift_start >= 0) jnum(f, "%.4f", res->lift_start);
-    else fputs("null", f);
+    if (res->lift_start >= 0)
+        jnum(f, "%.4f", res->lift_start);
+    else
+        fputs("null", f);
     fprintf(f, ",\n  \"max_lift_head_flow_lpm\": %.4f,\n",
             bhl_unit_from_si(BHL_UNIT_LPM, res->max_lift_head_flow));
     fprintf(f, "  \"final_engine_torque_Nm\": %.4f,\n", res->final_engine_torque);
@@ -260,8 +268,9 @@ static int write_summary(bhl_outputs *o, const bhl_run_result *res, const char *
     }
     fputs("\n  },\n", f);
     if (o->have_design) {
-        fprintf(f, "  \"design_case\": {\"lift_force_kN\": %.3f, \"held_load_kN\": %.3f, "
-                   "\"bucket_force_kN\": %.3f},\n",
+        fprintf(f,
+                "  \"design_case\": {\"lift_force_kN\": %.3f, \"held_load_kN\": %.3f, "
+                "\"bucket_force_kN\": %.3f},\n",
                 o->dc.f_cylinder[0] / 1e3, o->dc.s.extra_load / 1e3, o->dc.s.f_bucket / 1e3);
     }
     /* operator metrics */
@@ -282,8 +291,8 @@ static int write_summary(bhl_outputs *o, const bhl_run_result *res, const char *
     return bad ? -1 : 0;
 }
 
-int bhl_outputs_finish(bhl_outputs *o, bhl_run_result *res, int plots,
-                       volatile sig_atomic_t *stop, char *err, size_t errlen)
+int bhl_outputs_finish(bhl_outputs *o, bhl_run_result *res, int plots, volatile sig_atomic_t *stop,
+                       char *err, size_t errlen)
 {
     const bhl_sim_output *so = bhl_sim_out(o->sim);
     if (fflush(o->csv) != 0 || ferror(o->csv)) {
@@ -317,10 +326,10 @@ int bhl_outputs_finish(bhl_outputs *o, bhl_run_result *res, int plots,
         res->pin_peak_xy[i][1] = o->pin_peak_xy[j][1];
         /* the peak's component along the static design load: - is a reversed load */
         double sx = res->pin_static_xy[i][0], sy = res->pin_static_xy[i][1];
-        res->pin_peak_along[i] = res->pin_static[i] > 0
-                                     ? (o->pin_peak_xy[j][0] * sx + o->pin_peak_xy[j][1] * sy) /
-                                           res->pin_static[i]
-                                     : NAN;
+        res->pin_peak_along[i] =
+            res->pin_static[i] > 0
+                ? (o->pin_peak_xy[j][0] * sx + o->pin_peak_xy[j][1] * sy) / res->pin_static[i]
+                : NAN;
     }
     char path[BHL_PATH_MAX + 64];
     snprintf(path, sizeof path, "%s/summary.json", o->dir);

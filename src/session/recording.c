@@ -155,8 +155,8 @@ struct bhl_recorder {
     int fd;
     char path[BHL_PATH_MAX];
     char tmp[BHL_PATH_MAX + 32]; /* PATH.tmp-PID, renamed to PATH when closed */
-    uint64_t count; /* records written or buffered */
-    size_t used;    /* bytes in buf */
+    uint64_t count;              /* records written or buffered */
+    size_t used;                 /* bytes in buf */
     char error[256];
     uint8_t buf[BUFFER_RECORDS * BHL_REC_RECORD_SIZE];
 };
@@ -344,8 +344,10 @@ int bhl_recorder_close(bhl_recorder *r, uint64_t final_step, int64_t wall_ns)
     if (rc == BHL_OK) rc = bhl_recorder_flush(r);
     if (rc == BHL_OK && fsync(r->fd) != 0 && errno != EINVAL && errno != EROFS) rc = BHL_EIO;
     if (close(r->fd) != 0 && rc == BHL_OK) rc = BHL_EIO;
-    if (rc == BHL_OK) rc = put_in_place(r);
-    else unlink(r->tmp);
+    if (rc == BHL_OK)
+        rc = put_in_place(r);
+    else
+        unlink(r->tmp);
     free(r);
     return rc;
 }

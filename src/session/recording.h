@@ -144,11 +144,11 @@ typedef struct bhl_replay_step {
     uint64_t step; /* boundary index n */
     int check;     /* 1: compare the state hash after n steps with hash */
     uint32_t hash;
-    int reset;      /* 1: reset before the step */
-    int restore;    /* 1: restore the checkpoint before the step (after any reset) */
+    int reset;            /* 1: reset before the step */
+    int restore;          /* 1: restore the checkpoint before the step (after any reset) */
     uint32_t restore_crc; /* CRC-32 of the checkpoint's state vector (bhl_sim_get_state) */
-    bhl_controls u; /* controls of step n+1 */
-    uint32_t seq;   /* input sequence number they came from (0: none) */
+    bhl_controls u;       /* controls of step n+1 */
+    uint32_t seq;         /* input sequence number they came from (0: none) */
 } bhl_replay_step;
 
 /* 1: take step n+1 with st->u; 0: the end (st->check may still be set); -1: misuse */

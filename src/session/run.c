@@ -95,8 +95,10 @@ int bhl_run(const bhl_scenario *sc, const bhl_model *m, const bhl_run_opts *opts
     /* a whole number of steps, or refused: the run ends at duration_s exactly */
     long n_steps = bhl_scenario_steps(sc->duration, h), k0 = 0;
     if (n_steps < 0) {
-        snprintf(err, errlen, "%s: duration_s: %g s is not a whole number of %g s steps (%.6g "
-                 "steps; the step is %s)", sc->path, sc->duration, h, sc->duration / h,
+        snprintf(err, errlen,
+                 "%s: duration_s: %g s is not a whole number of %g s steps (%.6g "
+                 "steps; the step is %s)",
+                 sc->path, sc->duration, h, sc->duration / h,
                  opts.step > 0 ? "--step's" : "step_s");
         bhl_sim_destroy(sim);
         return BHL_EINVAL;
@@ -211,8 +213,10 @@ int bhl_run(const bhl_scenario *sc, const bhl_model *m, const bhl_run_opts *opts
         rc = opts.hooks->finish(opts.hooks->user, tmp, sim);
     /* a stop asked for while the outputs were written (plots, frames, video): nothing goes in */
     if (opts.stop && *opts.stop) {
-        snprintf(err, errlen, "interrupted while writing the outputs (all %.3f s simulated); "
-                 "nothing written", sc->duration);
+        snprintf(err, errlen,
+                 "interrupted while writing the outputs (all %.3f s simulated); "
+                 "nothing written",
+                 sc->duration);
         rc = BHL_EINTR;
     }
     if (rc) goto done;

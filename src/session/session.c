@@ -18,10 +18,10 @@ struct bhl_session {
     const bhl_model *m;
     bhl_sim *sim;
     bhl_outputs *out;
-    bhl_scenario sc;   /* what the outputs need to know: name, sample rate, payload, duration */
-    bhl_out od;        /* the output directory, built under its temporary */
+    bhl_scenario sc; /* what the outputs need to know: name, sample rate, payload, duration */
+    bhl_out od;      /* the output directory, built under its temporary */
     char error[1024];
-    int written;       /* the summary and plots are in the temporary */
+    int written;  /* the summary and plots are in the temporary */
     double *ckpt; /* a kept checkpoint state, NULL: none */
 };
 
@@ -34,8 +34,8 @@ int bhl_session_create_status(void)
 }
 
 bhl_session *bhl_session_create(const bhl_model *m, const bhl_sim_init *init, const char *name,
-                                const char *out_dir, const char *verb, double sample_hz,
-                                char *err, size_t errlen)
+                                const char *out_dir, const char *verb, double sample_hz, char *err,
+                                size_t errlen)
 {
     create_status = BHL_ENOMEM;
     bhl_session *s = calloc(1, sizeof *s);
@@ -159,8 +159,8 @@ const char *bhl_session_error(const bhl_session *s)
     return s->error;
 }
 
-int bhl_session_write(bhl_session *s, int plots, volatile sig_atomic_t *stop,
-                      bhl_run_result *res, char *err, size_t errlen)
+int bhl_session_write(bhl_session *s, int plots, volatile sig_atomic_t *stop, bhl_run_result *res,
+                      char *err, size_t errlen)
 {
     memset(res, 0, sizeof *res);
     if (!s->out) return BHL_OK;

@@ -16,8 +16,8 @@ typedef struct bhl_session bhl_session;
  * out_dir that is not bhlsim's to replace is refused here (src/common/out.h), with the reason
  * in err: bhl_session_create_status() says whether that was a refusal (BHL_EINVAL) */
 bhl_session *bhl_session_create(const bhl_model *m, const bhl_sim_init *init, const char *name,
-                                const char *out_dir, const char *verb, double sample_hz,
-                                char *err, size_t errlen);
+                                const char *out_dir, const char *verb, double sample_hz, char *err,
+                                size_t errlen);
 /* why the last bhl_session_create on this thread failed: BHL_EINVAL (refused, or a bad
  * argument), BHL_EIO, BHL_ENOMEM, ... */
 int bhl_session_create_status(void);
@@ -36,8 +36,8 @@ const char *bhl_session_error(const bhl_session *s);
 const char *bhl_session_dir(const bhl_session *s);
 /* write the summary (and plots when asked) into the temporary directory; BHL_EINTR when *stop
  * was set while the plots were drawn */
-int bhl_session_write(bhl_session *s, int plots, volatile sig_atomic_t *stop,
-                      bhl_run_result *res, char *err, size_t errlen);
+int bhl_session_write(bhl_session *s, int plots, volatile sig_atomic_t *stop, bhl_run_result *res,
+                      char *err, size_t errlen);
 /* move the written directory into place (bhl_out_commit: BHL_EINTR when *stop is set first) */
 int bhl_session_commit(bhl_session *s, volatile sig_atomic_t *stop, char *err, size_t errlen);
 /* both, with no stop: the session's end is its stop */

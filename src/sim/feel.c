@@ -63,8 +63,10 @@ int bhl_feel_run(const bhl_model *m, const bhl_feel_program *p, const bhl_solver
     for (long k = 1; k <= n && rc == BHL_OK; k++) {
         u = controls(p, (double)k * init.step);
         rc = bhl_sim_step(s, &u);
-        if (rc != BHL_OK) snprintf(err, errlen, "%s", bhl_sim_error(s));
-        else if (fn) fn(user, s);
+        if (rc != BHL_OK)
+            snprintf(err, errlen, "%s", bhl_sim_error(s));
+        else if (fn)
+            fn(user, s);
     }
     bhl_sim_destroy(s);
     return rc;
@@ -200,7 +202,7 @@ int bhl_feel_snap_run(const bhl_model *m, bhl_feel_snap_kind kind, double payloa
 
 /* ---------------------------------------------------------------- release mid-raise */
 
-#define RELEASE_TAIL 2.5 /* s after the release */
+#define RELEASE_TAIL        2.5 /* s after the release */
 #define RELEASE_MAX_SAMPLES 4096
 
 typedef struct release_obs {
@@ -221,8 +223,8 @@ static void on_release(void *user, const bhl_sim *sim)
 
 static int analyse_release(const release_obs *op, double t_release, bhl_feel_release *r);
 
-int bhl_feel_release_run(const bhl_model *m, double payload, double t_release,
-                         bhl_feel_release *r, char *err, size_t errlen)
+int bhl_feel_release_run(const bhl_model *m, double payload, double t_release, bhl_feel_release *r,
+                         char *err, size_t errlen)
 {
     release_obs *op = malloc(sizeof *op); /* 64 KiB: off the stack; once per experiment */
     if (!op) {
@@ -296,7 +298,7 @@ static int analyse_release(const release_obs *op, double t_release, bhl_feel_rel
 
 typedef struct dump_obs {
     const bhl_model *m;
-    int end;          /* 1: extended end (rod chamber closes), 0: retracted (head closes) */
+    int end;                /* 1: extended end (rod chamber closes), 0: retracted (head closes) */
     double t_lever, x_zone; /* lever time; where the cushion zone starts, m */
     int entered, prev_set;
     double x_prev, v_prev;
@@ -317,8 +319,7 @@ static void on_dump(void *user, const bhl_sim *sim)
     /* travel into the end (+ towards it) */
     double in = o->end ? x - o->x_zone : o->x_zone - x;
     double dx = o->prev_set ? (o->end ? x - o->x_prev : o->x_prev - x) : 0.0;
-    if (r->t_end < 0 && s->t > o->t_lever &&
-        (o->end ? x >= b->stroke - 1e-3 : x <= 1e-3))
+    if (r->t_end < 0 && s->t > o->t_lever && (o->end ? x >= b->stroke - 1e-3 : x <= 1e-3))
         r->t_end = s->t - o->t_lever;
     if (!o->entered && s->t > o->t_lever && in >= 0) {
         o->entered = 1;

@@ -195,11 +195,13 @@ static void load_engine(bhl_jobj *o, bhl_engine *e)
     char gov[32] = "";
     bhl_jobj_str(o, "governor", gov, sizeof gov);
     if (!bhl_jreader_failed(o->r)) {
-        if (!strcmp(gov, "all_speed")) e->governor = BHL_GOV_ALL_SPEED;
-        else if (!strcmp(gov, "throttle_scaling")) e->governor = BHL_GOV_THROTTLE_SCALING;
+        if (!strcmp(gov, "all_speed"))
+            e->governor = BHL_GOV_ALL_SPEED;
+        else if (!strcmp(gov, "throttle_scaling"))
+            e->governor = BHL_GOV_THROTTLE_SCALING;
         else
-            bhl_jobj_fail(o, "governor", "must be \"all_speed\" or \"throttle_scaling\" (is \"%s\")",
-                          gov);
+            bhl_jobj_fail(o, "governor",
+                          "must be \"all_speed\" or \"throttle_scaling\" (is \"%s\")", gov);
     }
     bhl_jobj_pnum(o, "motoring_torque_Nm", 1.0, BHL_NONNEG(1e5), &e->motoring_torque);
     bhl_jobj_pnum(o, "low_idle_rpm", BHL_RADS_PER_RPM, BHL_POSITIVE(10000), &e->low_idle);
@@ -311,9 +313,9 @@ bhl_model *bhl_model_load(const char *path, char *err, size_t errlen)
 {
     if (err && errlen) err[0] = '\0';
     /* the path is kept (messages, mesh_dir): one that does not fit is refused, never cut */
-    if (strlen(path) >= sizeof ((bhl_model *)0)->path) {
+    if (strlen(path) >= sizeof((bhl_model *)0)->path) {
         snprintf(err, errlen, "%.64s...: path too long (%zu characters, limit %zu)", path,
-                 strlen(path), sizeof ((bhl_model *)0)->path - 1);
+                 strlen(path), sizeof((bhl_model *)0)->path - 1);
         return NULL;
     }
     bhl_jreader *r = bhl_jreader_open(path, BHL_JSON_MAX_BYTES, err, errlen);
@@ -325,9 +327,9 @@ bhl_model *bhl_model_load_mem(const char *name, const void *bytes, size_t len, c
                               size_t errlen)
 {
     if (err && errlen) err[0] = '\0';
-    if (strlen(name) >= sizeof ((bhl_model *)0)->path) {
+    if (strlen(name) >= sizeof((bhl_model *)0)->path) {
         snprintf(err, errlen, "%.64s...: name too long (limit %zu characters)", name,
-                 sizeof ((bhl_model *)0)->path - 1);
+                 sizeof((bhl_model *)0)->path - 1);
         return NULL;
     }
     if (len > BHL_JSON_MAX_BYTES) {

@@ -11,7 +11,8 @@
 #include <stdio.h>
 #include <string.h>
 
-#define AXIS_TOL 1e-9 /* a model's slide axis may differ from the pin-to-pin direction by this, rad */
+#define AXIS_TOL                                                                                   \
+    1e-9 /* a model's slide axis may differ from the pin-to-pin direction by this, rad */
 #define LOOP_TOL 1e-6 /* closed length + initial extension against the pins' distance, m */
 
 /* ---------------------------------------------------------------- derived quantities */
@@ -37,8 +38,7 @@ static void derive(bhl_model *m)
         bhl_body *b = &me->bodies[i];
         b->member_mass = b->mirrored ? b->mass / 2 : b->mass;
     }
-    if (me->lift.slider_joint >= 0 && me->lift.bore_body >= 0 &&
-        me->lift.bore_body < me->n_bodies)
+    if (me->lift.slider_joint >= 0 && me->lift.bore_body >= 0 && me->lift.bore_body < me->n_bodies)
         me->track = 2 * me->bodies[me->lift.bore_body].z_offset;
 }
 
@@ -130,8 +130,8 @@ static int check_actuator(const bhl_model *m, const bhl_actuator *a, const char 
     return 0;
 }
 
-static int check_cylinder(const bhl_cylinder *c, const bhl_actuator *a, const char *name,
-                          char *err, size_t errlen)
+static int check_cylinder(const bhl_cylinder *c, const bhl_actuator *a, const char *name, char *err,
+                          size_t errlen)
 {
     if (!(isfinite(c->stroke) && c->stroke > 0)) {
         snprintf(err, errlen, "mechanism: %s cylinder: stroke must be > 0", name);
@@ -215,8 +215,7 @@ static int check_bodies_joints(const bhl_mechanism *me, char *err, size_t errlen
 static int check_mechanism(const bhl_model *m, char *err, size_t errlen)
 {
     const bhl_mechanism *me = &m->mech;
-    if (check_bodies_joints(me, err, errlen) ||
-        check_actuator(m, &me->lift, "lift", err, errlen) ||
+    if (check_bodies_joints(me, err, errlen) || check_actuator(m, &me->lift, "lift", err, errlen) ||
         check_actuator(m, &me->bucket, "bucket", err, errlen))
         return -1;
     /* every prismatic joint is a cylinder's: its axis comes from the cylinder's pins */
@@ -232,8 +231,7 @@ static int check_mechanism(const bhl_model *m, char *err, size_t errlen)
         snprintf(err, errlen, "mechanism: lift and bucket cylinders share a slider joint");
         return -1;
     }
-    if (me->lift.slider_joint >= 0 &&
-        check_cylinder(&m->hyd.lift, &me->lift, "lift", err, errlen))
+    if (me->lift.slider_joint >= 0 && check_cylinder(&m->hyd.lift, &me->lift, "lift", err, errlen))
         return -1;
     if (me->bucket.slider_joint >= 0 &&
         check_cylinder(&m->hyd.bucket, &me->bucket, "bucket", err, errlen))

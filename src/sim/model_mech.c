@@ -112,7 +112,7 @@ static void load_body(bhl_jobj *bodies, const char *name, bhl_mechanism *me)
     bhl_jobj_pvec(&o, "inertia_kg_m2", 1.0, BHL_RANGE(-1e6, 1e6), 6, 6, b->inertia, &n);
     check_inertia(&o, "inertia_kg_m2", b->inertia);
     bhl_jobj_skip(&o, "shape"); /* mesh generator inputs (tools/meshgen) */
-    bhl_jobj_end(&o); /* the member mass: bhl_model_compile */
+    bhl_jobj_end(&o);           /* the member mass: bhl_model_compile */
 }
 
 static void load_joint(bhl_jobj *joints, const char *name, bhl_mechanism *me)
@@ -317,8 +317,10 @@ void bhl_model_load_mechanism(bhl_jobj *o, bhl_model *m)
     bhl_jobj_pnum(o, "steel_density_kg_per_m3", 1.0, BHL_RANGE(1000, 30000), &me->density);
     if (!bhl_jobj_str(o, "mesh_dir", dir, sizeof dir) &&
         bhl_path_relative_to(m->path, dir, m->mesh_dir, sizeof m->mesh_dir) != 0)
-        bhl_jobj_fail(o, "mesh_dir", "path too long with the machine file's directory (limit %zu "
-                      "characters)", sizeof m->mesh_dir - 1);
+        bhl_jobj_fail(o, "mesh_dir",
+                      "path too long with the machine file's directory (limit %zu "
+                      "characters)",
+                      sizeof m->mesh_dir - 1);
 
     /* bodies, then the joints that name them */
     if (!bhl_jobj_object(o, "bodies", &bodies)) {

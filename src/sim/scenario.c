@@ -18,7 +18,7 @@
 #define CSV_MAX_LINE  510
 /* a scenario file; its values: three per inline point ([t, v] is an array and two numbers)
  * and a few thousand for the rest */
-#define SCENARIO_MAX_BYTES ((size_t)64 << 20)
+#define SCENARIO_MAX_BYTES  ((size_t)64 << 20)
 #define SCENARIO_MAX_VALUES (3 * (size_t)BHL_SCENARIO_MAX_POINTS + 4096)
 
 double bhl_series_eval(const bhl_series *s, double t)
@@ -30,8 +30,10 @@ double bhl_series_eval(const bhl_series *s, double t)
     int lo = 0, hi = s->n - 1;
     while (hi - lo > 1) {
         int mid = lo + (hi - lo) / 2;
-        if (s->t[mid] <= t) lo = mid;
-        else hi = mid;
+        if (s->t[mid] <= t)
+            lo = mid;
+        else
+            hi = mid;
     }
     double dt = s->t[hi] - s->t[lo];
     if (dt <= 0) return s->v[hi];
@@ -134,7 +136,8 @@ static int load_inputs_csv(bhl_scenario *s, const char *path, char *err, size_t 
     double v[4];
     while ((got = bhl_csvr_next(r, v, err, errlen)) > 0) {
         long line = bhl_csvr_line(r);
-        if (v[0] < 0 || v[0] > BHL_SCENARIO_MAX_DURATION || (n > 0 && v[0] < s->throttle.t[n - 1])) {
+        if (v[0] < 0 || v[0] > BHL_SCENARIO_MAX_DURATION ||
+            (n > 0 && v[0] < s->throttle.t[n - 1])) {
             snprintf(err, errlen, "%s:%ld: t_s must be >= 0 and not decrease", path, line);
             rc = -1;
             break;
@@ -185,7 +188,8 @@ static void check_name(bhl_jobj *o, const char *name)
     if (!ok)
         bhl_jobj_fail(o, "name",
                       "must be a file name of letters, digits, '.', '_' and '-', not starting "
-                      "with '.' (is \"%.80s\")", name);
+                      "with '.' (is \"%.80s\")",
+                      name);
 }
 
 /* a file path from the scenario: control characters would end up in every message that
@@ -231,8 +235,10 @@ static void load_render(bhl_jobj *root, bhl_scenario_render *r)
                 d += (c->target[i] - c->position[i]) * (c->target[i] - c->position[i]);
                 u += c->up[i] * c->up[i];
             }
-            if (d < 1e-6) bhl_jobj_fail(&cam, "target_m", "must differ from position_m");
-            else if (u < 1e-6) bhl_jobj_fail(&cam, "up", "must not be zero");
+            if (d < 1e-6)
+                bhl_jobj_fail(&cam, "target_m", "must differ from position_m");
+            else if (u < 1e-6)
+                bhl_jobj_fail(&cam, "up", "must not be zero");
         }
         c->set = 1;
         bhl_jobj_end(&cam);
@@ -269,13 +275,13 @@ long bhl_scenario_steps(double duration, double step)
 bhl_scenario *bhl_scenario_load(const char *path, char *err, size_t errlen)
 {
     if (err && errlen) err[0] = '\0';
-    if (strlen(path) >= sizeof ((bhl_scenario *)0)->path) {
+    if (strlen(path) >= sizeof((bhl_scenario *)0)->path) {
         snprintf(err, errlen, "%.64s...: path too long (%zu characters, limit %zu)", path,
-                 strlen(path), sizeof ((bhl_scenario *)0)->path - 1);
+                 strlen(path), sizeof((bhl_scenario *)0)->path - 1);
         return NULL;
     }
-    bhl_jreader *r = bhl_jreader_open_limits(path, SCENARIO_MAX_BYTES, SCENARIO_MAX_VALUES, err,
-                                             errlen);
+    bhl_jreader *r =
+        bhl_jreader_open_limits(path, SCENARIO_MAX_BYTES, SCENARIO_MAX_VALUES, err, errlen);
     if (!r) return NULL;
     bhl_scenario *s = calloc(1, sizeof *s);
     if (!s) {
@@ -340,20 +346,26 @@ bhl_scenario *bhl_scenario_load(const char *path, char *err, size_t errlen)
     /* a whole number of steps: the run ends at duration_s exactly (a part step is refused
      * rather than rounded; --step is checked against it again by the run) */
     if (!bad && bhl_scenario_steps(s->duration, s->step) < 0) {
-        snprintf(err, errlen, "%s: duration_s: %g s is not a whole number of %g s steps (%.6g "
-                 "steps)", path, s->duration, s->step, s->duration / s->step);
+        snprintf(err, errlen,
+                 "%s: duration_s: %g s is not a whole number of %g s steps (%.6g "
+                 "steps)",
+                 path, s->duration, s->step, s->duration / s->step);
         bad = 1;
     }
     /* paths relative to the scenario's directory: refused when they do not fit, never cut */
     if (!bad && bhl_path_relative_to(path, machine, s->machine_path, sizeof s->machine_path)) {
-        snprintf(err, errlen, "%s: machine: path too long with the scenario's directory (limit "
-                 "%zu characters)", path, sizeof s->machine_path - 1);
+        snprintf(err, errlen,
+                 "%s: machine: path too long with the scenario's directory (limit "
+                 "%zu characters)",
+                 path, sizeof s->machine_path - 1);
         bad = 1;
     }
     if (!bad && csv[0]) {
         if (bhl_path_relative_to(path, csv, s->inputs_csv, sizeof s->inputs_csv)) {
-            snprintf(err, errlen, "%s: inputs_csv: path too long with the scenario's directory "
-                     "(limit %zu characters)", path, sizeof s->inputs_csv - 1);
+            snprintf(err, errlen,
+                     "%s: inputs_csv: path too long with the scenario's directory "
+                     "(limit %zu characters)",
+                     path, sizeof s->inputs_csv - 1);
             bad = 1;
         } else if (load_inputs_csv(s, s->inputs_csv, err, errlen)) {
             bad = 1;
@@ -375,8 +387,7 @@ void bhl_scenario_free(bhl_scenario *s)
     free(s);
 }
 
-int bhl_scenario_check_machine(const bhl_scenario *s, const bhl_model *m, char *err,
-                               size_t errlen)
+int bhl_scenario_check_machine(const bhl_scenario *s, const bhl_model *m, char *err, size_t errlen)
 {
     /* spool positions beyond the stroke would be saturated silently: say so instead */
     double stroke = m->hyd.spool_stroke;

@@ -15,7 +15,7 @@ struct bhl_sim {
     bhl_circuit *c;
     bhl_mech *mech;
     bhl_sim_static st;
-    bhl_controls u_prev;   /* controls at the start of the next step */
+    bhl_controls u_prev; /* controls at the start of the next step */
     bhl_sim_output out;
     double *c_state0, *m_state0; /* initial states, for reset */
     double *m_undo;              /* the mechanism's state before a set_state, to undo a refusal */
@@ -89,8 +89,7 @@ bhl_sim *bhl_sim_create(const bhl_model *m, const bhl_sim_init *init, char *err,
     s->st.f_lift = stat.f_lift;
     s->st.f_bucket = stat.f_bucket;
     holding_pressures(&m->hyd.lift, stat.f_lift, pt, &s->st.p_lift_head, &s->st.p_lift_rod);
-    holding_pressures(&m->hyd.bucket, stat.f_bucket, pt, &s->st.p_bucket_head,
-                      &s->st.p_bucket_rod);
+    holding_pressures(&m->hyd.bucket, stat.f_bucket, pt, &s->st.p_bucket_head, &s->st.p_bucket_rod);
 
     bhl_circuit_init ci = {0};
     ci.engine_speed = in->engine_speed;
@@ -155,10 +154,9 @@ static void make_dump(bhl_sim *s)
     for (int i = 0; i < BHL_N_COUNT && k < n; i++)
         k += (size_t)snprintf(s->dump + k, n - k, "p %-14s %14.6f bar\n", bhl_node_name(i),
                               h->p[i] / 1e5);
-    k += (size_t)snprintf(s->dump + k, n - k,
-                          "lift x %.6f mm v %.6f mm/s, bucket x %.6f mm v %.6f mm/s\n",
-                          mo->x_lift * 1e3, mo->v_lift * 1e3, mo->x_bucket * 1e3,
-                          mo->v_bucket * 1e3);
+    k += (size_t)snprintf(
+        s->dump + k, n - k, "lift x %.6f mm v %.6f mm/s, bucket x %.6f mm v %.6f mm/s\n",
+        mo->x_lift * 1e3, mo->v_lift * 1e3, mo->x_bucket * 1e3, mo->v_bucket * 1e3);
     for (int i = 0; i < s->m->mech.n_bodies && k < n; i++)
         k += (size_t)snprintf(s->dump + k, n - k, "body %-12s x %.6f y %.6f angle %.6f\n",
                               s->m->mech.bodies[i].name, mo->body[i].x, mo->body[i].y,
@@ -253,8 +251,7 @@ int bhl_sim_step(bhl_sim *s, const bhl_controls *u)
     s->out.controls = *u;
     if (rc == BHL_OK && !mech_finite(mo, s->m->mech.n_bodies)) rc = BHL_ENONFINITE;
     if (rc != BHL_OK) {
-        snprintf(s->error, sizeof s->error, "mechanism: non-finite state at t = %.6f s",
-                 s->out.t);
+        snprintf(s->error, sizeof s->error, "mechanism: non-finite state at t = %.6f s", s->out.t);
         make_dump(s);
         return rc;
     }

@@ -34,8 +34,10 @@ void cases_position(const char *text, size_t off, int *line, int *col)
 {
     *line = 1, *col = 1;
     for (size_t i = 0; i < off; i++) {
-        if (text[i] == '\n') (*line)++, *col = 1;
-        else (*col)++;
+        if (text[i] == '\n')
+            (*line)++, *col = 1;
+        else
+            (*col)++;
     }
 }
 
@@ -61,9 +63,12 @@ static void expand(const char *tmpl, const char *file, int line, int col, char *
         char num[32];
         const char *sub = NULL;
         size_t skip = 0;
-        if (!strncmp(p, "{FILE}", 6)) sub = file, skip = 6;
-        else if (!strncmp(p, "{LINE}", 6)) snprintf(num, sizeof num, "%d", line), sub = num, skip = 6;
-        else if (!strncmp(p, "{COL}", 5)) snprintf(num, sizeof num, "%d", col), sub = num, skip = 5;
+        if (!strncmp(p, "{FILE}", 6))
+            sub = file, skip = 6;
+        else if (!strncmp(p, "{LINE}", 6))
+            snprintf(num, sizeof num, "%d", line), sub = num, skip = 6;
+        else if (!strncmp(p, "{COL}", 5))
+            snprintf(num, sizeof num, "%d", col), sub = num, skip = 5;
         if (sub) {
             k += (size_t)snprintf(out + k, n - k, "%s", sub);
             p += skip;

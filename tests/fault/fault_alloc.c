@@ -59,12 +59,12 @@ static unsigned used[SET_SIZE]; /* slots written since the last forget_all */
 static long n_used;
 static volatile long n_live;
 static volatile int lock_;
-static volatile int armed;       /* count (and fail) allocations */
-static volatile long n_alloc;    /* allocations since armed */
-static volatile long fail_at;    /* the allocation to fail (1-based), 0: none */
-static volatile int failed;      /* the failure happened */
-static volatile int in_trace;    /* backtrace() running: pass through */
-static void *fail_trace[24];     /* where the failed allocation was made */
+static volatile int armed;    /* count (and fail) allocations */
+static volatile long n_alloc; /* allocations since armed */
+static volatile long fail_at; /* the allocation to fail (1-based), 0: none */
+static volatile int failed;   /* the failure happened */
+static volatile int in_trace; /* backtrace() running: pass through */
+static void *fail_trace[24];  /* where the failed allocation was made */
 static volatile int fail_depth;
 
 /* the renderer through the create call's status (BHL_OK with *r set, else *r = NULL) */
@@ -276,16 +276,15 @@ void *valloc(size_t n)
 }
 #endif
 
-
 /* ---------------------------------------------------------------- the create paths */
 
 static const char *SRC, *WORK;
 static bhl_model *model; /* loaded before arming (paths other than model_load) */
 
 typedef struct outcome {
-    int made;        /* the object was created (and destroyed) */
-    int status;      /* the error status when the call has one (else -1) */
-    char msg[512];   /* the error message */
+    int made;      /* the object was created (and destroyed) */
+    int status;    /* the error status when the call has one (else -1) */
+    char msg[512]; /* the error message */
 } outcome;
 
 static void path_of(char *buf, size_t n, const char *rel)
@@ -342,9 +341,9 @@ static void p_circuit_create(outcome *o)
 static void p_mech_create(outcome *o)
 {
     bhl_mech_opts mo = bhl_mech_default_opts();
-    bhl_mech *m = bhl_mech_create(model, model->mech.lift.initial_extension,
-                                  model->mech.bucket.initial_extension, 0, 1e-3, &mo, o->msg,
-                                  sizeof o->msg);
+    bhl_mech *m =
+        bhl_mech_create(model, model->mech.lift.initial_extension,
+                        model->mech.bucket.initial_extension, 0, 1e-3, &mo, o->msg, sizeof o->msg);
     o->made = m != NULL;
     bhl_mech_destroy(m);
 }
@@ -458,8 +457,10 @@ static void who(void *addr, char *out, size_t n)
     }
     if (di.dli_fbase == self_base) {
         /* static functions have no dynamic symbol: the offset (addr2line -e EXE) */
-        if (di.dli_sname) snprintf(out, n, "ours:%s", di.dli_sname);
-        else snprintf(out, n, "ours:+0x%lx", (unsigned long)((char *)addr - (char *)di.dli_fbase));
+        if (di.dli_sname)
+            snprintf(out, n, "ours:%s", di.dli_sname);
+        else
+            snprintf(out, n, "ours:+0x%lx", (unsigned long)((char *)addr - (char *)di.dli_fbase));
         return;
     }
     const char *base = strrchr(di.dli_fname, '/');
@@ -472,8 +473,8 @@ static int is_passthrough(const char *w)
     return !strncmp(w, "libc.so", 7) || !strncmp(w, "libstdc++", 9) || !strncmp(w, "libgcc", 6) ||
            !strncmp(w, "ours:fault_shim", 15) || !strncmp(w, "ours:malloc", 11) ||
            !strncmp(w, "ours:calloc", 11) || !strncmp(w, "ours:realloc", 12) ||
-           !strncmp(w, "ours:posix_memalign", 19) ||
-           !strncmp(w, "ours:__wrap", 11) || !strncmp(w, "ours:memalign", 13);
+           !strncmp(w, "ours:posix_memalign", 19) || !strncmp(w, "ours:__wrap", 11) ||
+           !strncmp(w, "ours:memalign", 13);
 }
 
 /* the first frame of a trace that is not the allocator or a pass-through */
@@ -491,14 +492,14 @@ static void first_real(void *const *tr, int depth, char *out, size_t n)
 
 /* shared with the parent across a crash */
 typedef struct shared {
-    long current;         /* N being tried */
+    long current; /* N being tried */
     int crashed_sig;
     void *crash_trace[32];
     int crash_depth;
     void *fail_trace[24];
     int fail_depth;
-    long total;           /* allocations of the successful call */
-    long next;            /* where a restarted child continues */
+    long total; /* allocations of the successful call */
+    long next;  /* where a restarted child continues */
     int done;
 } shared;
 static shared *sh;
@@ -531,8 +532,8 @@ static void on_crash(int sig, siginfo_t *si, void *ucv)
 static int says_oom(const char *m)
 {
     return strstr(m, "out of memory") || strstr(m, "Cannot allocate memory") ||
-           strstr(m, "memory request failed") ||
-           strstr(m, "memory allocation") || strstr(m, "ENOMEM") || strstr(m, "allocat");
+           strstr(m, "memory request failed") || strstr(m, "memory allocation") ||
+           strstr(m, "ENOMEM") || strstr(m, "allocat");
 }
 
 /* third-party libraries known to crash on a failed allocation, excluded with the reason
@@ -683,12 +684,14 @@ int main(int argc, char **argv)
     }
 #if defined(FAULT_WRAP)
     printf("%s: allocations of bhlsim's own code only (sanitizer build: --wrap, ASan checks the "
-           "error paths)\n", p->name);
+           "error paths)\n",
+           p->name);
 #else
     ours_only = p->ours_only;
     if (ours_only)
         printf("%s: allocations of bhlsim's own code only (the shared libraries' are not failed: "
-               "LLVM aborts on a failed allocation by design)\n", p->name);
+               "LLVM aborts on a failed allocation by design)\n",
+               p->name);
 #endif
     if (bhl_mkdirs(WORK) != 0) {
         fprintf(stderr, "fault_alloc: cannot create %s: %s\n", WORK, strerror(errno));
@@ -860,13 +863,15 @@ int main(int argc, char **argv)
                 leaks_excluded++;
                 if (leaks_excluded <= 3)
                     printf("excluded N=%ld (allocation in %s): %ld allocation(s) of third-party "
-                           "code not freed after its error (%s)\n", n, site, leaked, lsites);
+                           "code not freed after its error (%s)\n",
+                           n, site, leaked, lsites);
             } else {
                 leaks++;
                 if (leaks <= 10)
                     printf("FAIL N=%ld (allocation in %s): %ld allocation(s) not freed%s%s "
-                           "(made in: %s)\n", n, site, leaked, made ? "" : " after the error: ",
-                           made ? "" : msg, lsites);
+                           "(made in: %s)\n",
+                           n, site, leaked, made ? "" : " after the error: ", made ? "" : msg,
+                           lsites);
             }
         }
         if (made) {
@@ -882,7 +887,8 @@ int main(int argc, char **argv)
             unclear++;
             if (unclear <= 10)
                 printf("FAIL N=%ld (allocation in %s): the error does not say memory ran out: "
-                       "\"%s\"\n", n, site, msg);
+                       "\"%s\"\n",
+                       n, site, msg);
         }
         tally_add(&msgs, msg, n);
     }
@@ -891,10 +897,10 @@ int main(int argc, char **argv)
     printf("%s: %ld allocations in the successful call; %ld tries\n", p->name, sh->total, tries);
     for (int i = 0; i < msgs.n; i++)
         printf("  %6ld x (first at N=%ld): %s\n", msgs.count[i], msgs.first[i], msgs.msg[i]);
-    if (succeeded_anyway)
-    {
+    if (succeeded_anyway) {
         printf("  %ld tries succeeded despite the failed allocation (a fallback), freed cleanly; "
-               "the failed allocation was in:", succeeded_anyway);
+               "the failed allocation was in:",
+               succeeded_anyway);
         for (int i = 0; i < fallbacks.n; i++)
             printf("%s %s x%ld", i ? "," : "", fallbacks.msg[i], fallbacks.count[i]);
         printf("\n");

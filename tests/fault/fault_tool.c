@@ -219,29 +219,34 @@ static int udp_silence(const char *port, double watchdog)
     /* hold the session: an input applied, no watchdog flag */
     uint32_t seq = hold_session(c, 1, &st);
     if (!seq) {
-        fprintf(stderr, "udp-silence: no state applying our input without the watchdog flag "
-                        "(session %u, warnings %u, input_seq %u)\n",
+        fprintf(stderr,
+                "udp-silence: no state applying our input without the watchdog flag "
+                "(session %u, warnings %u, input_seq %u)\n",
                 st.session, st.warnings, st.input_seq);
         ok = 0;
     }
     /* silence well past the watchdog: the levers go to neutral, the state says so */
     double quiet = watchdog * 3 + 0.1;
     sleep_s(quiet);
-    if (!latest_state(c, &st, 1.0) || !(st.warnings & BHL_WARN_WATCHDOG) ||
-        st.spool_lift != 0.0 || st.lever_lift != 0.0) {
-        fprintf(stderr, "udp-silence: after %.2f s of silence: warnings %u (want the watchdog "
-                        "flag %u), lift spool %g, lever %g (want 0)\n",
+    if (!latest_state(c, &st, 1.0) || !(st.warnings & BHL_WARN_WATCHDOG) || st.spool_lift != 0.0 ||
+        st.lever_lift != 0.0) {
+        fprintf(stderr,
+                "udp-silence: after %.2f s of silence: warnings %u (want the watchdog "
+                "flag %u), lift spool %g, lever %g (want 0)\n",
                 quiet, st.warnings, BHL_WARN_WATCHDOG, st.spool_lift, st.lever_lift);
         ok = 0;
     } else {
         printf("udp-silence: after %.2f s of silence the state has the watchdog flag, the lift "
-               "lever and spool at 0\n", quiet);
+               "lever and spool at 0\n",
+               quiet);
     }
     /* input again: the flag clears at the first applied input */
     uint32_t again = hold_session(c, seq + 1, &st);
     if (!again) {
-        fprintf(stderr, "udp-silence: input again but no state applied it without the watchdog "
-                        "flag (warnings %u, input_seq %u)\n", st.warnings, st.input_seq);
+        fprintf(stderr,
+                "udp-silence: input again but no state applied it without the watchdog "
+                "flag (warnings %u, input_seq %u)\n",
+                st.warnings, st.input_seq);
         ok = 0;
     } else {
         printf("udp-silence: input again (seq %u): applied, the flag is cleared\n", again);
@@ -271,7 +276,8 @@ static int udp_flood(const char *port, long n)
         switch (kind) {
         case 0: /* random bytes of a random length */
             len = (rng >> 8) % 300;
-            for (size_t k = 0; k < len; k++) bad[k] = (uint8_t)((rng = rng * 1103515245u + 12345u) >> 24);
+            for (size_t k = 0; k < len; k++)
+                bad[k] = (uint8_t)((rng = rng * 1103515245u + 12345u) >> 24);
             break;
         case 1: /* a bit flipped: the tag */
             bad[8 + (rng >> 20) % 40] ^= 0x10;
@@ -312,8 +318,11 @@ static int udp_flood(const char *port, long n)
         if (sent[k]) printf(" %s=%ld", bhl_drop_name(k), sent[k]);
     printf("\n");
     for (int k = 1; k < BHL_DROP_COUNT; k++) printf("sent %s %ld\n", bhl_drop_name(k), sent[k]);
-    if (!ok) fprintf(stderr, "udp-flood: no state holding the session after the flood\n");
-    else printf("udp-flood: after the flood a valid input is applied (state input_seq %u)\n", st.input_seq);
+    if (!ok)
+        fprintf(stderr, "udp-flood: no state holding the session after the flood\n");
+    else
+        printf("udp-flood: after the flood a valid input is applied (state input_seq %u)\n",
+               st.input_seq);
     bhl_client_close(c);
     return ok ? 0 : 1;
 }
@@ -347,8 +356,10 @@ static int udp_reorder(const char *port)
         if (bhl_client_recv(c, &st, 0.05) != 1) continue;
         n++;
         if (st.input_seq != 102 || !(st.lever_lift > 0.59 && st.lever_lift < 0.61)) {
-            fprintf(stderr, "udp-reorder: a state applies input %u with lift lever %g (want 102 "
-                            "and 0.6)\n", st.input_seq, st.lever_lift);
+            fprintf(stderr,
+                    "udp-reorder: a state applies input %u with lift lever %g (want 102 "
+                    "and 0.6)\n",
+                    st.input_seq, st.lever_lift);
             ok = 0;
             break;
         }
@@ -359,7 +370,8 @@ static int udp_reorder(const char *port)
     }
     if (ok)
         printf("udp-reorder: 100, 102, 101, 102 -> %d states all apply 102 (lift lever %g): 101 "
-               "stale, the second 102 repeated\n", n, st.lever_lift);
+               "stale, the second 102 repeated\n",
+               n, st.lever_lift);
     bhl_client_close(c);
     return ok ? 0 : 1;
 }
@@ -386,8 +398,10 @@ static int udp_truncate(const char *port)
     /* nothing of it was applied */
     send_seq(c, 8, 0.7);
     if (!latest_state(c, &st, 1.0) || st.input_seq != 8) {
-        fprintf(stderr, "udp-truncate: after the cut datagrams the whole one (seq 8) was not "
-                        "applied (input_seq %u)\n", st.input_seq);
+        fprintf(stderr,
+                "udp-truncate: after the cut datagrams the whole one (seq 8) was not "
+                "applied (input_seq %u)\n",
+                st.input_seq);
         ok = 0;
     } else {
         printf("udp-truncate: %d cut or padded datagrams dropped, then seq 8 applied\n", sent);
@@ -404,10 +418,12 @@ int main(int argc, char **argv)
         return state_edit(argv[2], argv[3], 8, (uint32_t)atol(argv[4]));
     if (!strcmp(cmd, "state-count") && argc == 5)
         return state_edit(argv[2], argv[3], 12, (uint32_t)atol(argv[4]));
-    if (!strcmp(cmd, "rec-dup") && argc == 5) return rec_edit(argv[2], argv[3], "dup", atol(argv[4]), 0);
+    if (!strcmp(cmd, "rec-dup") && argc == 5)
+        return rec_edit(argv[2], argv[3], "dup", atol(argv[4]), 0);
     if (!strcmp(cmd, "rec-type") && argc == 6)
         return rec_edit(argv[2], argv[3], "type", atol(argv[4]), (unsigned)atol(argv[5]));
-    if (!strcmp(cmd, "rec-reserved") && argc == 4) return rec_edit(argv[2], argv[3], "reserved", 0, 0);
+    if (!strcmp(cmd, "rec-reserved") && argc == 4)
+        return rec_edit(argv[2], argv[3], "reserved", 0, 0);
     if (!strcmp(cmd, "stl-degenerate") && argc == 4) return stl_edit(argv[2], argv[3], 0);
     if (!strcmp(cmd, "stl-nonfinite") && argc == 4) return stl_edit(argv[2], argv[3], 1);
     if (!strcmp(cmd, "udp-silence") && argc == 4) return udp_silence(argv[2], atof(argv[3]));

@@ -41,11 +41,11 @@
 #define MAX_PATHS      8192
 
 typedef struct leaf {
-    size_t off, len;  /* the number's bytes in the file */
-    char path[256];   /* full path as the reader names it: a.b[0][1] */
-    char key[256];    /* the deepest object key: a.b */
-    int line, col;    /* 1-based position of the token */
-    int shape;        /* inside a "shape" block (tools/meshgen input, not read by bhlsim) */
+    size_t off, len; /* the number's bytes in the file */
+    char path[256];  /* full path as the reader names it: a.b[0][1] */
+    char key[256];   /* the deepest object key: a.b */
+    int line, col;   /* 1-based position of the token */
+    int shape;       /* inside a "shape" block (tools/meshgen input, not read by bhlsim) */
 } leaf;
 
 static leaf leaves[MAX_LEAVES];
@@ -100,8 +100,10 @@ static void rmtree(const char *dir)
         char p[1200];
         snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
         struct stat st;
-        if (lstat(p, &st) == 0 && S_ISDIR(st.st_mode)) rmtree(p);
-        else unlink(p);
+        if (lstat(p, &st) == 0 && S_ISDIR(st.st_mode))
+            rmtree(p);
+        else
+            unlink(p);
     }
     closedir(d);
     rmdir(dir);
@@ -166,8 +168,10 @@ static void position(size_t off, int *line, int *col)
 {
     *line = 1, *col = 1;
     for (size_t i = 0; i < off; i++) {
-        if (T[i] == '\n') (*line)++, *col = 1;
-        else (*col)++;
+        if (T[i] == '\n')
+            (*line)++, *col = 1;
+        else
+            (*col)++;
     }
 }
 
@@ -368,27 +372,35 @@ static const char *kinds[] = {"nan", "inf", "ninf", "zero", "negative", "huge"};
 
 static void mutation(const char *kind, const char *orig, size_t len, int csv, char *out, size_t n)
 {
-    if (!strcmp(kind, "nan")) snprintf(out, n, "NaN");
-    else if (!strcmp(kind, "inf")) snprintf(out, n, "1e999");
-    else if (!strcmp(kind, "ninf")) snprintf(out, n, "-1e999");
-    else if (!strcmp(kind, "zero")) snprintf(out, n, "0");
-    else if (!strcmp(kind, "huge")) snprintf(out, n, "1e300");
+    if (!strcmp(kind, "nan"))
+        snprintf(out, n, "NaN");
+    else if (!strcmp(kind, "inf"))
+        snprintf(out, n, "1e999");
+    else if (!strcmp(kind, "ninf"))
+        snprintf(out, n, "-1e999");
+    else if (!strcmp(kind, "zero"))
+        snprintf(out, n, "0");
+    else if (!strcmp(kind, "huge"))
+        snprintf(out, n, "1e300");
     else {
         char num[64];
         snprintf(num, sizeof num, "%.*s", (int)len, orig);
         double v = strtod(num, NULL);
-        if (v > 0) snprintf(out, n, "-%s", num);
-        else if (v == 0) snprintf(out, n, "-1");
-        else snprintf(out, n, "%.17g", 2 * v);
+        if (v > 0)
+            snprintf(out, n, "-%s", num);
+        else if (v == 0)
+            snprintf(out, n, "-1");
+        else
+            snprintf(out, n, "%.17g", 2 * v);
     }
     (void)csv;
 }
 
 /* what the walk needs to know, shared by the workers */
 typedef struct ctx {
-    int fam;                  /* 0 machine, 1 scenario, 2 csv */
+    int fam; /* 0 machine, 1 scenario, 2 csv */
     const char *family, *kind, *bhlsim;
-    const char *text;         /* the good file */
+    const char *text; /* the good file */
     size_t len;
 } ctx;
 
@@ -418,8 +430,8 @@ static int run_case(const ctx *c, const wfiles *w, int i, char *line, size_t ln,
         snprintf(line, ln, "FAIL %s/%s %s: cannot write %s", c->family, kind, l->path, w->target);
         return 1;
     }
-    char *run_argv[] = {(char *)c->bhlsim, "run", (char *)w->scenario, "--out", (char *)w->out,
-                        "--no-plots", "--quiet", NULL};
+    char *run_argv[] = {(char *)c->bhlsim, "run",        (char *)w->scenario, "--out",
+                        (char *)w->out,    "--no-plots", "--quiet",           NULL};
     char *check_argv[] = {(char *)c->bhlsim, "check", (char *)w->target, NULL};
     int use_check = c->fam == 0 && l->shape;
     int rc = run(use_check ? check_argv : run_argv, w->errf);
@@ -439,8 +451,11 @@ static int run_case(const ctx *c, const wfiles *w, int i, char *line, size_t ln,
         /* meshgen's inputs: accepted, except a NaN that breaks the JSON */
         int want = !strcmp(kind, "nan") ? 2 : 0;
         *cat = C_SHAPE;
-        if (rc != want) snprintf(problem, sizeof problem, "exit %d (want %d): %s", rc, want, mline);
-        else snprintf(verdict, sizeof verdict, "not read by bhlsim (tools/meshgen input): exit %d", rc);
+        if (rc != want)
+            snprintf(problem, sizeof problem, "exit %d (want %d): %s", rc, want, mline);
+        else
+            snprintf(verdict, sizeof verdict, "not read by bhlsim (tools/meshgen input): exit %d",
+                     rc);
     } else if (rc == 2) {
         char exp[1500];
         if (count_lines(msg) != 1) {
@@ -460,8 +475,8 @@ static int run_case(const ctx *c, const wfiles *w, int i, char *line, size_t ln,
             if (strncmp(mline, pre, strlen(pre))) {
                 snprintf(pre, sizeof pre, "%s: ", w->target);
                 if (strict || strncmp(mline, pre, strlen(pre)))
-                    snprintf(problem, sizeof problem, "does not name %s:%d: %s", w->target,
-                             l->line, mline);
+                    snprintf(problem, sizeof problem, "does not name %s:%d: %s", w->target, l->line,
+                             mline);
                 else
                     *cat = C_RELATED;
             }
@@ -471,14 +486,15 @@ static int run_case(const ctx *c, const wfiles *w, int i, char *line, size_t ln,
             *cat = C_RELATED;
             snprintf(verdict, sizeof verdict, "refused by a check naming %s", named);
         } else {
-            snprintf(problem, sizeof problem, "does not name %s: %s: %s", w->target, l->key,
-                     mline);
+            snprintf(problem, sizeof problem, "does not name %s: %s: %s", w->target, l->key, mline);
         }
         if (!verdict[0]) snprintf(verdict, sizeof verdict, "refused");
     } else if (rc == 0) {
         *cat = C_OK;
-        if (msg[0]) snprintf(problem, sizeof problem, "exit 0 but stderr: %s", mline);
-        else snprintf(verdict, sizeof verdict, "accepted, ran");
+        if (msg[0])
+            snprintf(problem, sizeof problem, "exit 0 but stderr: %s", mline);
+        else
+            snprintf(verdict, sizeof verdict, "accepted, ran");
     } else if (rc == 3) {
         *cat = C_SIM;
         if (strncmp(msg, "bhlsim run: simulation failed: ", 31) ||
@@ -546,10 +562,12 @@ int main(int argc, char **argv)
     c.family = argv[1], c.kind = argv[2], c.bhlsim = argv[3];
     const char *src = argv[4], *work = argv[5];
     int known_kind = 0;
-    for (size_t i = 0; i < sizeof kinds / sizeof kinds[0]; i++) known_kind |= !strcmp(c.kind, kinds[i]);
-    c.fam = !strcmp(c.family, "machine") ? 0 : !strcmp(c.family, "scenario") ? 1
-            : !strcmp(c.family, "csv")   ? 2
-                                         : -1;
+    for (size_t i = 0; i < sizeof kinds / sizeof kinds[0]; i++)
+        known_kind |= !strcmp(c.kind, kinds[i]);
+    c.fam = !strcmp(c.family, "machine")    ? 0
+            : !strcmp(c.family, "scenario") ? 1
+            : !strcmp(c.family, "csv")      ? 2
+                                            : -1;
     if (!known_kind || c.fam < 0) {
         fprintf(stderr, "fault_walk: unknown family or kind: %s %s\n", c.family, c.kind);
         return 2;
@@ -563,9 +581,12 @@ int main(int argc, char **argv)
 
     /* the good file and its numeric leaves */
     char good[1200];
-    if (c.fam == 0) snprintf(good, sizeof good, "%s/assets/machines/hmk102b.json", src);
-    else if (c.fam == 1) snprintf(good, sizeof good, "%s/tests/fault/data/scenario.json", src);
-    else snprintf(good, sizeof good, "%s/tests/fault/data/inputs.csv", src);
+    if (c.fam == 0)
+        snprintf(good, sizeof good, "%s/assets/machines/hmk102b.json", src);
+    else if (c.fam == 1)
+        snprintf(good, sizeof good, "%s/tests/fault/data/scenario.json", src);
+    else
+        snprintf(good, sizeof good, "%s/tests/fault/data/inputs.csv", src);
     char *text = slurp(good, &c.len);
     if (!text) {
         fprintf(stderr, "fault_walk: cannot read %s\n", good);
@@ -594,8 +615,8 @@ int main(int argc, char **argv)
     }
     /* the unmutated file runs cleanly (else every verdict would be meaningless) */
     spit(w[0].target, text, c.len);
-    char *good_argv[] = {(char *)c.bhlsim, "run", w[0].scenario, "--out", w[0].out, "--no-plots",
-                         "--quiet", NULL};
+    char *good_argv[] = {(char *)c.bhlsim, "run",        w[0].scenario, "--out",
+                         w[0].out,         "--no-plots", "--quiet",     NULL};
     int rc0 = run(good_argv, w[0].errf);
     if (rc0 != 0) {
         char *e = slurp(w[0].errf, NULL);

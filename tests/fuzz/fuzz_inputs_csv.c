@@ -20,8 +20,7 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
 {
     (void)argc;
     (void)argv;
-    fuzz_write("scenario.json", SCENARIO, sizeof SCENARIO - 1, scenario_path,
-               sizeof scenario_path);
+    fuzz_write("scenario.json", SCENARIO, sizeof SCENARIO - 1, scenario_path, sizeof scenario_path);
     return 0;
 }
 

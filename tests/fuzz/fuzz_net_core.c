@@ -62,8 +62,7 @@ static void check_cmd(const bhl_operator_def *op, const bhl_core_cmd *cmd)
     FUZZ_CHECK(u->throttle >= 0 && u->throttle <= 1);
     FUZZ_CHECK(fabs(u->spool_lift) <= fabs(op->lift.spool_full) * (1 + 1e-12));
     FUZZ_CHECK(fabs(u->spool_bucket) <= fabs(op->bucket.spool_full) * (1 + 1e-12));
-    if (cmd->watchdog)
-        FUZZ_CHECK(cmd->lever[0] == 0 && cmd->lever[1] == 0 && cmd->lever[2] == 0);
+    if (cmd->watchdog) FUZZ_CHECK(cmd->lever[0] == 0 && cmd->lever[1] == 0 && cmd->lever[2] == 0);
     for (int k = 0; k < 3; k++) FUZZ_CHECK(fabs(cmd->lever[k]) <= 1);
 }
 
@@ -138,10 +137,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             m.throttle = b[4] / 255.0;
             m.buttons = b[5] & 0xFu;
             int how = (b[5] >> 4) & 3;
-            m.challenge = how == 1   ? 0
-                          : how == 2 ? prev_challenge
+            m.challenge = how == 1                                      ? 0
+                          : how == 2                                    ? prev_challenge
                           : c.has_session && c.holder_id == m.client_id ? c.session_challenge
-                                                                         : c.challenge;
+                                                                        : c.challenge;
             forged = how == 3;
             len = sign_input(&m, forged ? other : o.key, buf);
         }

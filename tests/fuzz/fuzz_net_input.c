@@ -43,9 +43,9 @@ static void decode(const uint8_t *buf, size_t len)
     uint8_t key[BHL_NET_KEY_SIZE];
     int frame = key_of(buf, len, key);
     int rc = bhl_net_decode_input(buf, len, key, &m);
-    FUZZ_CHECK(frame == BHL_DROP_NONE ? rc != BHL_DROP_SIZE && rc != BHL_DROP_MAGIC &&
-                                            rc != BHL_DROP_VERSION
-                                      : rc == frame);
+    FUZZ_CHECK(frame == BHL_DROP_NONE
+                   ? rc != BHL_DROP_SIZE && rc != BHL_DROP_MAGIC && rc != BHL_DROP_VERSION
+                   : rc == frame);
     FUZZ_CHECK(rc >= BHL_DROP_NONE && rc < BHL_DROP_COUNT);
     FUZZ_CHECK(rc != BHL_DROP_STALE && rc != BHL_DROP_REPEATED && rc != BHL_DROP_BUSY);
     if (rc != BHL_DROP_NONE) {

@@ -13,7 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define NAME "fuzz.rec"
+#define NAME       "fuzz.rec"
 #define MAX_REPLAY 200000 /* boundaries walked per recording */
 
 int LLVMFuzzerInitialize(int *argc, char ***argv)

@@ -251,12 +251,12 @@ static void states(const bhl_sim *s, const bhl_model *m)
 static void scripts(void)
 {
     /* one client: built datagrams (mode 2), ticks of 10 ms */
-    uint8_t a[] = {0x11, 1, 1, 20, 0, 128, 0, 20, 0x11, 1, 1, 40, 10, 255, 2, 20,
-                   0x11, 1, 1, 40, 10, 255, 0, 20, 0x11, 1, 0, 0, 0, 0, 0, 20, 254, 254, 254};
+    uint8_t a[] = {0x11, 1,  1,  20,  0, 128, 0,    20, 0x11, 1, 1, 40, 10, 255, 2,   20,  0x11, 1,
+                   1,    40, 10, 255, 0, 20,  0x11, 1,  0,    0, 0, 0,  0,  20,  254, 254, 254};
     put("net_core", "one-client", a, sizeof a);
     /* two senders contending, a takeover after the holder times out */
-    uint8_t b[] = {0x11, 1, 1, 50, 0, 200, 0, 20, 0x13, 2, 1, 50, 0, 200, 0, 20,
-                   254, 254, 254, 254, 254, 254, 254, 254, 254, 0x13, 2, 1, 0, 0, 0, 0, 20};
+    uint8_t b[] = {0x11, 1,   1,   50,  0,   200, 0,   20,  0x13, 2, 1, 50, 0, 200, 0, 20, 254,
+                   254,  254, 254, 254, 254, 254, 254, 254, 0x13, 2, 1, 0,  0, 0,   0, 20};
     put("net_core", "takeover", b, sizeof b);
     /* a raw datagram (mode 0) and a framed one (mode 1) */
     uint8_t c[2 + 8 + 1 + 76 + 1];
@@ -272,10 +272,10 @@ static void scripts(void)
     /* hellos (bits 4-5 = 1), the session opened, a replay of the first datagram (seq delta
      * 0), one signed with another key (3), the holder silent, the previous session's
      * challenge (2) from another client */
-    uint8_t d[] = {0x11, 1, 1, 0, 0, 0, 0x10, 20, 0x11, 1, 1, 40, 10, 255, 0,    20,
-                   0x11, 1, 0, 40, 10, 255, 0,    20, 0x13, 2, 1, 0, 0, 0, 0x30, 20,
-                   254,  254, 254, 254, 254, 254, 254, 254, 0x13, 2, 1, 0, 0, 0, 0x20, 20,
-                   0x13, 2, 1, 0, 0, 0, 0,    20};
+    uint8_t d[] = {0x11, 1,  1,    0,  0,    0,   0x10, 20,  0x11, 1,   1,    40,  10,   255,
+                   0,    20, 0x11, 1,  0,    40,  10,   255, 0,    20,  0x13, 2,   1,    0,
+                   0,    0,  0x30, 20, 254,  254, 254,  254, 254,  254, 254,  254, 0x13, 2,
+                   1,    0,  0,    0,  0x20, 20,  0x13, 2,   1,    0,   0,    0,   0,    20};
     put("net_core", "auth", d, sizeof d);
 }
 

@@ -78,8 +78,10 @@ static int run_dir(const char *dir)
         struct stat st;
         snprintf(path, sizeof path, "%s/%s", dir, names[i]);
         if (stat(path, &st) == 0 && S_ISREG(st.st_mode)) {
-            if (run_file(path) != 0) rc = -1;
-            else ran++;
+            if (run_file(path) != 0)
+                rc = -1;
+            else
+                ran++;
         }
         free(names[i]);
     }

@@ -358,7 +358,8 @@ static void test_cushion(void)
         double dp = bhl_tube_dp_slope(&l, &f, 0.75, q, &sl);
         CHECK(dp == bhl_tube_dp(&l, &f, 0.75, q));
         double num = (bhl_tube_dp_slope(&l, &f, 0.75, q + d, &s1) -
-                      bhl_tube_dp_slope(&l, &f, 0.75, q - d, &s2)) / (2 * d);
+                      bhl_tube_dp_slope(&l, &f, 0.75, q - d, &s2)) /
+                     (2 * d);
         CHECK_REL(sl, num, 1e-6);
     }
 

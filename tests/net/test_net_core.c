@@ -40,7 +40,8 @@ static int send(bhl_core *c, const bhl_peer *from, uint32_t id, uint32_t seq, do
                 double throttle, uint32_t buttons, int64_t t)
 {
     uint8_t b[BHL_NET_INPUT_SIZE];
-    size_t n = make_dgram(b, c->opts.key, id, seq, challenge_for(c, id), lift, throttle, buttons, t);
+    size_t n =
+        make_dgram(b, c->opts.key, id, seq, challenge_for(c, id), lift, throttle, buttons, t);
     return bhl_core_receive(c, b, n, from, t);
 }
 

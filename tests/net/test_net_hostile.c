@@ -90,10 +90,10 @@ static int spoof(uint32_t src, int sport, int dport, const uint8_t *payload, siz
     uint8_t p[2048];
     size_t len = 28 + n;
     memset(p, 0, 28);
-    p[0] = 0x45;                          /* IPv4, 20-byte header */
+    p[0] = 0x45;                                     /* IPv4, 20-byte header */
     p[2] = (uint8_t)(len >> 8), p[3] = (uint8_t)len; /* total length (network order) */
-    p[8] = 64;                            /* TTL */
-    p[9] = IPPROTO_UDP;                   /* the kernel fills id and the header checksum */
+    p[8] = 64;                                       /* TTL */
+    p[9] = IPPROTO_UDP; /* the kernel fills id and the header checksum */
     uint32_t s = htonl(src), d = htonl(INADDR_LOOPBACK);
     memcpy(p + 12, &s, 4);
     memcpy(p + 16, &d, 4);
@@ -275,8 +275,7 @@ static uint32_t session(int attack, recorded *rec, uint64_t *counts)
         if (attack && i > 0) {
             const uint8_t *psk = i % 2 ? NOKEY : OTHER;
             forged_dgram(b, psk, id, ch, seq0 + (uint32_t)i + 1000000);
-            if (raw_fd >= 0 && spoof(LOOPBACK(1), a_port, port_of(&r), b, sizeof b) == 0)
-                forged++;
+            if (raw_fd >= 0 && spoof(LOOPBACK(1), a_port, port_of(&r), b, sizeof b) == 0) forged++;
             if (udp_send(p2, port_of(&r), b, sizeof b) == 0) forged++;
         }
         /* the real one, captured */
@@ -293,8 +292,7 @@ static uint32_t session(int attack, recorded *rec, uint64_t *counts)
             memcpy(b, cap[i], sizeof b);
             b[12 + 3] ^= 0x10;
             b[24 + 7] ^= 0x80;
-            if (raw_fd >= 0 && spoof(LOOPBACK(1), a_port, port_of(&r), b, sizeof b) == 0)
-                forged++;
+            if (raw_fd >= 0 && spoof(LOOPBACK(1), a_port, port_of(&r), b, sizeof b) == 0) forged++;
             /* a hello and a session opening without the key, from elsewhere */
             forged_dgram(b, NOKEY, id ^ 1, 0, 1);
             if (udp_send(p3, port_of(&r), b, sizeof b) == 0) forged++;
@@ -684,8 +682,10 @@ int main(void)
     bhl_mkdirs(dir);
     raw_fd = socket(AF_INET, SOCK_RAW | SOCK_CLOEXEC, IPPROTO_RAW);
     if (raw_fd < 0)
-        fprintf(stderr, "no raw socket (%s): the source address and port are forged only by "
-                        "other loopback addresses\n", strerror(errno));
+        fprintf(stderr,
+                "no raw socket (%s): the source address and port are forged only by "
+                "other loopback addresses\n",
+                strerror(errno));
     test_spoof_replay();
     test_squatter();
     test_versions();

@@ -150,7 +150,7 @@ static void test_impacts(void)
         mech.pin[1][0] = mech.pin_peak[1][0] = 0.6 * spike; /* |pin1| = spike */
         mech.pin[1][1] = mech.pin_peak[1][1] = 0.8 * spike;
         mech.pin[2][1] = mech.pin_peak[2][1] = 600e3; /* a slider's: not a pin */
-        mech.axial_peak[0] = -0.9 * spike;             /* tension, 450 kN at the top */
+        mech.axial_peak[0] = -0.9 * spike;            /* tension, 450 kN at the top */
         /* a late peak on pin 0 outside the window */
         if (i == 600) mech.pin_peak[0][0] = 900e3;
         /* within one step of the window, a sub-step peak above the step's mean on pin 0 */

@@ -464,7 +464,8 @@ static void test_key_files(void)
         const char *error; /* NULL: read, the key 00 01 .. 1f */
     } cases[] = {
         {"bhlsim-key-1 000102030405060708090a0b0c0d0e0f101112131415161718191a1b1c1d1e1f\n", NULL},
-        {"# a comment\n\nbhlsim-key-1 000102030405060708090A0B0C0D0E0F101112131415161718191A1B1C1D1E1F\r\n",
+        {"# a comment\n\nbhlsim-key-1 "
+         "000102030405060708090A0B0C0D0E0F101112131415161718191A1B1C1D1E1F\r\n",
          NULL},
         {"bhlsim-key-1 000102030405060708090a0b0c0d0e0f101112131415161718191a1b1c1d1e1f", NULL},
         {"", "not a bhlsim key file (no \"bhlsim-key-1 \" line; bhlsim keygen FILE makes one)"},
@@ -524,7 +525,8 @@ static void test_key_files(void)
     bhl_sha256_hex(m, sizeof m, hex);
     CHECK(strlen(fp) == 8 && strncmp(fp, hex, 8) == 0);
     /* two keys made are different (256 random bits) */
-    CHECK(bhl_key_generate(path, 1, back, err, sizeof err) == BHL_OK && memcmp(made, back, 32) != 0);
+    CHECK(bhl_key_generate(path, 1, back, err, sizeof err) == BHL_OK &&
+          memcmp(made, back, 32) != 0);
     unlink(path);
 }
 

@@ -258,7 +258,8 @@ static void test_session_watchdog(void)
         bhl_client_status_get(r.a, &cs);
     } while (!cs.busy && bhl_now() - t0 < 1.5);
     if (!cs.busy)
-        fprintf(stderr, "A: challenge %llx controls %lu busy %d holder %d auth drops %lu stale %lu\n",
+        fprintf(stderr,
+                "A: challenge %llx controls %lu busy %d holder %d auth drops %lu stale %lu\n",
                 (unsigned long long)cs.challenge, cs.controls, cs.busy, cs.holder,
                 cs.drops[BHL_DROP_AUTH], cs.drops[BHL_DROP_STALE]);
     CHECK(cs.busy && !cs.holder);
@@ -475,10 +476,13 @@ static void test_bad_options(void)
     bhl_server *k = bhl_server_create(model, &mc, NULL, NULL, &o, err, sizeof err);
     CHECK(k != NULL);
     bhl_server_destroy(k);
-    CHECK(bhl_net_addr_is_loopback("127.0.0.1") == 1 && bhl_net_addr_is_loopback("127.255.0.9") == 1);
-    CHECK(bhl_net_addr_is_loopback("::1") == 1 && bhl_net_addr_is_loopback("::ffff:127.0.0.2") == 1);
+    CHECK(bhl_net_addr_is_loopback("127.0.0.1") == 1 &&
+          bhl_net_addr_is_loopback("127.255.0.9") == 1);
+    CHECK(bhl_net_addr_is_loopback("::1") == 1 &&
+          bhl_net_addr_is_loopback("::ffff:127.0.0.2") == 1);
     CHECK(bhl_net_addr_is_loopback("128.0.0.1") == 0 && bhl_net_addr_is_loopback("::") == 0);
-    CHECK(bhl_net_addr_is_loopback("10.0.0.1") == 0 && bhl_net_addr_is_loopback("::ffff:10.0.0.1") == 0);
+    CHECK(bhl_net_addr_is_loopback("10.0.0.1") == 0 &&
+          bhl_net_addr_is_loopback("::ffff:10.0.0.1") == 0);
     CHECK(bhl_net_addr_is_loopback("localhost") == -1);
     /* IPv6 loopback works too */
     o = bhl_server_default_opts();

@@ -2,11 +2,12 @@
  *
  * A closed, consistently wound surface walks every edge once each way: the neighbouring triangle
  * walks a->b as b->a.  A mesh assembled from closed solids (an eye, a cap and a tube) may share
- * edges between the solids, so the rule checked is count(a->b) = count(b->a) for every edge.  Vertices are compared by their
- * exact 32-bit float bits, as the STL stores them: a revolved mesh whose last segment ends at
- * sin(2 pi) = -2.4e-16 instead of at the first segment's 0 leaves its seam open even though it
- * looks closed, and the mass properties and normals along the seam are then those of an open
- * surface.  Usage: test_mesh_closed FILE.stl...  (binary STL, as tools/meshgen writes). */
+ * edges between the solids, so the rule checked is count(a->b) = count(b->a) for every edge.
+ * Vertices are compared by their exact 32-bit float bits, as the STL stores them: a revolved mesh
+ * whose last segment ends at sin(2 pi) = -2.4e-16 instead of at the first segment's 0 leaves its
+ * seam open even though it looks closed, and the mass properties and normals along the seam are
+ * then those of an open surface.  Usage: test_mesh_closed FILE.stl...  (binary STL, as
+ * tools/meshgen writes). */
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -92,8 +93,10 @@ static long open_edges(const char *path, long *ntri)
         size_t lo = 0, hi = m; /* first index not below r */
         while (lo < hi) {
             size_t mid = lo + (hi - lo) / 2;
-            if (ecmp(&e[mid], &r) < 0) lo = mid + 1;
-            else hi = mid;
+            if (ecmp(&e[mid], &r) < 0)
+                lo = mid + 1;
+            else
+                hi = mid;
         }
         size_t k = lo;
         while (k < m && ecmp(&e[k], &r) == 0) k++;

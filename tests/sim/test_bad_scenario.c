@@ -41,17 +41,18 @@ int main(void)
     int n = cases_run(SRC "/scenarios/verification.json", BAD "scenario_cases.tsv",
                       SRC "/scenarios/.bad-", load);
     CHECK(n >= 15);
-    csv_case("inputs_bad_header.csv",
-             BAD "inputs_bad_header.csv:1: header must be t_s,throttle,lift_spool_mm,bucket_spool_mm");
+    csv_case("inputs_bad_header.csv", BAD
+             "inputs_bad_header.csv:1: header must be t_s,throttle,lift_spool_mm,bucket_spool_mm");
     csv_case("inputs_bad_number.csv",
              BAD "inputs_bad_number.csv:3: expected 4 finite numbers separated by commas");
     csv_case("inputs_time_back.csv",
              BAD "inputs_time_back.csv:4: t_s must be >= 0 and not decrease");
-    csv_case("inputs_throttle.csv", BAD "inputs_throttle.csv:3: throttle must be in [0, 1] (is 1.5)");
+    csv_case("inputs_throttle.csv",
+             BAD "inputs_throttle.csv:3: throttle must be in [0, 1] (is 1.5)");
     csv_case("no-such.csv", BAD "no-such.csv: cannot open: No such file or directory");
     /* every shipped scenario loads and fits its machine */
-    const char *ok[] = {"verification", "case_study_1000kg", "lift_at_idle", "dump_at_height",
-                        "lowering_under_load", "loading_cycle"};
+    const char *ok[] = {"verification",   "case_study_1000kg",   "lift_at_idle",
+                        "dump_at_height", "lowering_under_load", "loading_cycle"};
     for (size_t i = 0; i < sizeof ok / sizeof ok[0]; i++) {
         char path[512];
         snprintf(path, sizeof path, SRC "/scenarios/%s.json", ok[i]);

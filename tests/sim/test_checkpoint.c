@@ -16,7 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define SRC BHL_SOURCE_DIR
+#define SRC    BHL_SOURCE_DIR
 #define GOLDEN SRC "/tests/data/golden/verification_state.txt"
 
 static bhl_controls thesis_inputs(double t)
@@ -90,16 +90,18 @@ static void test_trajectory(const bhl_model *m)
     FILE *g = fopen(GOLDEN, "r");
     while (g && fgets(line, sizeof line, g)) {
         if (!strncmp(line, "crc32 ", 6)) golden = (unsigned)strtoul(line + 6, NULL, 16);
-        if (!strncmp(line, "cpu ", 4)) snprintf(gflags, sizeof gflags, "%.*s", (int)strcspn(line + 4, "\n"), line + 4);
+        if (!strncmp(line, "cpu ", 4))
+            snprintf(gflags, sizeof gflags, "%.*s", (int)strcspn(line + 4, "\n"), line + 4);
     }
     if (g) fclose(g);
     if (getenv("BHL_GOLDEN_UPDATE")) {
         FILE *w = fopen(GOLDEN, "w");
         CHECK(w != NULL);
         if (w) {
-            fprintf(w, "# tests/sim/test_checkpoint.c: CRC-32 of the verification inputs' state "
-                       "trajectory, 5-10 s\n# regenerate: BHL_GOLDEN_UPDATE=1 "
-                       "build/tests/sim/test_checkpoint\ncrc32 %08x\ncpu %s\n",
+            fprintf(w,
+                    "# tests/sim/test_checkpoint.c: CRC-32 of the verification inputs' state "
+                    "trajectory, 5-10 s\n# regenerate: BHL_GOLDEN_UPDATE=1 "
+                    "build/tests/sim/test_checkpoint\ncrc32 %08x\ncpu %s\n",
                     h1, flags);
             fclose(w);
         }
@@ -112,8 +114,9 @@ static void test_trajectory(const bhl_model *m)
         return;
     }
     if (h1 != golden)
-        fprintf(stderr, "the trajectory changed (golden %08x): if the physics changed on purpose, "
-                        "BHL_GOLDEN_UPDATE=1 regenerates it\n",
+        fprintf(stderr,
+                "the trajectory changed (golden %08x): if the physics changed on purpose, "
+                "BHL_GOLDEN_UPDATE=1 regenerates it\n",
                 golden);
     CHECK(h1 == golden);
 }

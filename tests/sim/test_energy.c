@@ -82,13 +82,20 @@ static bhl_controls lower_snap(const void *user, double t)
     (void)user;
     bhl_controls u = {1.0, 0.0, 0.0};
     const double full = 8.73 * BHL_M_PER_MM;
-    if (t < 0.5) u.spool_lift = full * t / 0.5;
-    else if (t < 4.5) u.spool_lift = full;
-    else if (t < 4.7) u.spool_lift = full * (4.7 - t) / 0.2;
-    else if (t < 7.0) u.spool_lift = 0;
-    else if (t < 7.2) u.spool_lift = -full * (t - 7.0) / 0.2;
-    else if (t < 7.45) u.spool_lift = -full;
-    else if (t < 7.5) u.spool_lift = -full * (7.5 - t) / 0.05;
+    if (t < 0.5)
+        u.spool_lift = full * t / 0.5;
+    else if (t < 4.5)
+        u.spool_lift = full;
+    else if (t < 4.7)
+        u.spool_lift = full * (4.7 - t) / 0.2;
+    else if (t < 7.0)
+        u.spool_lift = 0;
+    else if (t < 7.2)
+        u.spool_lift = -full * (t - 7.0) / 0.2;
+    else if (t < 7.45)
+        u.spool_lift = -full;
+    else if (t < 7.5)
+        u.spool_lift = -full * (7.5 - t) / 0.05;
     return u;
 }
 

@@ -32,15 +32,18 @@
 
 static bhl_model *M;
 
-static double rpm(double w) { return w * 30 / M_PI; }
+static double rpm(double w)
+{
+    return w * 30 / M_PI;
+}
 
 /* ---------------------------------------------------------------- 1. cavitation */
 
 typedef struct cav_obs {
-    double p_min;      /* lowest node pressure, Pa gauge */
+    double p_min; /* lowest node pressure, Pa gauge */
     int node_min;
-    double csv_min;    /* lowest pressure column of the timeseries row, bar gauge */
-    double anticav;    /* m^3 through the anti-cavitation checks */
+    double csv_min; /* lowest pressure column of the timeseries row, bar gauge */
+    double anticav; /* m^3 through the anti-cavitation checks */
     char names[BHL_CSV_MAX_COLUMNS][48];
     int n_cols;
 } cav_obs;
@@ -186,11 +189,16 @@ static double pvalve_pressure(const bhl_pvalve *v, double q)
     double cd = M->hyd.orifice.cd, lo = v->p_crack, hi = 10 * v->p_max;
     for (int i = 0; i < 200; i++) {
         double p = 0.5 * (lo + hi), a;
-        if (p <= v->p_crack) a = v->a_leak;
-        else if (p >= v->p_max) a = v->a_max;
-        else a = v->a_leak + (v->a_max - v->a_leak) * (p - v->p_crack) / (v->p_max - v->p_crack);
-        if (cd * a * sqrt(2 * p / f->density) < q) lo = p;
-        else hi = p;
+        if (p <= v->p_crack)
+            a = v->a_leak;
+        else if (p >= v->p_max)
+            a = v->a_max;
+        else
+            a = v->a_leak + (v->a_max - v->a_leak) * (p - v->p_crack) / (v->p_max - v->p_crack);
+        if (cd * a * sqrt(2 * p / f->density) < q)
+            lo = p;
+        else
+            hi = p;
     }
     return 0.5 * (lo + hi);
 }
@@ -212,8 +220,8 @@ static void test_arv(void)
         for (int q = 0; q < 3; q++)
             for (int j = 0; j < 3; j++) {
                 bhl_feel_snap r;
-                int rc = bhl_feel_snap_run(M, (bhl_feel_snap_kind)k, payloads[q], snaps[k][j],
-                                           &r, err, sizeof err);
+                int rc = bhl_feel_snap_run(M, (bhl_feel_snap_kind)k, payloads[q], snaps[k][j], &r,
+                                           err, sizeof err);
                 CHECK(rc == BHL_OK);
                 if (rc != BHL_OK) {
                     fprintf(stderr, "snap %s: %s\n", kinds[k], err);
@@ -242,8 +250,7 @@ static void test_arv(void)
                 printf("arv: %-5s %4.0f kg snap %.2f s at %6.3f m/s: port %.1f bar (setting %.0f, "
                        "ARV law at the expelled %5.1f l/min %.1f bar), ARV flow %.1f l/min\n",
                        kinds[k], payloads[q], snaps[k][j], r.speed, r.port_max[port] / 1e5,
-                       arv[port]->p_crack / 1e5, q_exp * 6e4, p_hand / 1e5,
-                       r.arv_flow_max * 6e4);
+                       arv[port]->p_crack / 1e5, q_exp * 6e4, p_hand / 1e5, r.arv_flow_max * 6e4);
             }
     printf("arv: worst port pressure %.3f x its setting (%s)\n", worst, worst_what);
     /* the grid does reach the anti-shock valves (the bound is not vacuous) */
@@ -268,9 +275,9 @@ static double crossing(const double *x, const double *v, int n, double frac)
     double target = frac * v[n - 1];
     for (int i = 1; i < n; i++)
         if (v[i] >= target)
-            return v[i] > v[i - 1] ? x[i - 1] + (target - v[i - 1]) / (v[i] - v[i - 1]) *
-                                                    (x[i] - x[i - 1])
-                                   : x[i];
+            return v[i] > v[i - 1]
+                       ? x[i - 1] + (target - v[i - 1]) / (v[i] - v[i - 1]) * (x[i] - x[i - 1])
+                       : x[i];
     return x[n - 1];
 }
 
@@ -359,7 +366,7 @@ static void test_metering(void)
 {
     double x = M->hyd.spool_stroke;
     static const double travel[] = {1.0, 1.5, 2.0, 2.25, 2.5, 2.75, 3.0, 3.5, 4.0, 4.5,
-                                    5.0, 5.5, 6.0, 6.5, 7.0, 7.5, 8.0, 8.5, 8.73};
+                                    5.0, 5.5, 6.0, 6.5,  7.0, 7.5,  8.0, 8.5, 8.73};
     int n = (int)(sizeof travel / sizeof travel[0]);
     for (int q = 0; q < 2; q++) {
         double payload = q ? 1000 : 0, xs[32], v[32];
@@ -375,8 +382,8 @@ static void test_metering(void)
                payload, v[n - 1] * 1e3, x10 * 1e3, x90 * 1e3, 100 * (x90 - x10) / x);
         CHECK(mono);
         CHECK((x90 - x10) / x >= 0.40);
-        CHECK(v[0] < 1e-3);                  /* overlapped work passages: no motion at 1 mm */
-        CHECK_RANGE(v[n - 1], 0.17, 0.21);   /* full speed: the pump's ~145 l/min */
+        CHECK(v[0] < 1e-3);                /* overlapped work passages: no motion at 1 mm */
+        CHECK_RANGE(v[n - 1], 0.17, 0.21); /* full speed: the pump's ~145 l/min */
         /* no jump: no 0.25 mm step of travel adds more than 20 % of full speed */
         for (int i = 1; i < n; i++)
             if (xs[i] - xs[i - 1] <= 0.26e-3) CHECK(v[i] - v[i - 1] <= 0.20 * v[n - 1]);
@@ -493,15 +500,19 @@ static void test_governor(void)
     m2->hyd.engine.governor = BHL_GOV_THROTTLE_SCALING;
     bhl_sim_init in = bhl_sim_default_init(M);
     in.payload_kg = 1000;
-    bhl_sim *a = bhl_sim_create(M, &in, err, sizeof err), *b = bhl_sim_create(m2, &in, err, sizeof err);
+    bhl_sim *a = bhl_sim_create(M, &in, err, sizeof err),
+            *b = bhl_sim_create(m2, &in, err, sizeof err);
     CHECK(a && b);
     bhl_controls u0 = {1.0, 0, 0};
     if (a && b) bhl_sim_set_controls(a, &u0), bhl_sim_set_controls(b, &u0);
     int differ = 0;
     for (int s = 1; a && b && s <= 9000; s++) {
         double t = s * in.step;
-        bhl_controls u = {1.0, t < 3 ? 0 : t < 5 ? (t - 3) / 2 * M->hyd.spool_stroke
-                                                 : M->hyd.spool_stroke, 0};
+        bhl_controls u = {1.0,
+                          t < 3   ? 0
+                          : t < 5 ? (t - 3) / 2 * M->hyd.spool_stroke
+                                  : M->hyd.spool_stroke,
+                          0};
         CHECK(bhl_sim_step(a, &u) == BHL_OK);
         CHECK(bhl_sim_step(b, &u) == BHL_OK);
         const bhl_circuit_output *ha = bhl_sim_out(a)->hyd, *hb = bhl_sim_out(b)->hyd;
@@ -509,8 +520,7 @@ static void test_governor(void)
             bhl_sim_out(a)->mech->x_lift != bhl_sim_out(b)->mech->x_lift)
             differ++;
     }
-    printf("governor: full-throttle lift, all-speed vs eq. 2.1: %d of 9000 steps differ\n",
-           differ);
+    printf("governor: full-throttle lift, all-speed vs eq. 2.1: %d of 9000 steps differ\n", differ);
     CHECK(differ == 0);
     bhl_sim_destroy(a);
     bhl_sim_destroy(b);

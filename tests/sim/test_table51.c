@@ -155,13 +155,11 @@ static void test_static_by_hand(void)
     printf("design case by hand: held %.2f kN (solver %.2f), Part 4 %.2f kN compression\n",
            v_held / 1e3, s.extra_load / 1e3, t4 / 1e3);
     printf("  F1 (%.2f, %.2f) = %.2f kN at %.1f deg; solver (%.2f, %.2f) = %.2f kN; thesis %.1f\n",
-           f1[0] / 1e3, f1[1] / 1e3, hypot(f1[0], f1[1]) / 1e3,
-           atan2(f1[1], f1[0]) * 180 / M_PI, s.pin[j1][0] / 1e3, s.pin[j1][1] / 1e3, s1 / 1e3,
-           T51_F1_STATIC);
+           f1[0] / 1e3, f1[1] / 1e3, hypot(f1[0], f1[1]) / 1e3, atan2(f1[1], f1[0]) * 180 / M_PI,
+           s.pin[j1][0] / 1e3, s.pin[j1][1] / 1e3, s1 / 1e3, T51_F1_STATIC);
     printf("  F2 (%.2f, %.2f) = %.2f kN at %.1f deg; solver (%.2f, %.2f) = %.2f kN; thesis %.1f\n",
-           f2[0] / 1e3, f2[1] / 1e3, hypot(f2[0], f2[1]) / 1e3,
-           atan2(f2[1], f2[0]) * 180 / M_PI, s.pin[j2][0] / 1e3, s.pin[j2][1] / 1e3, s2 / 1e3,
-           T51_F2_STATIC);
+           f2[0] / 1e3, f2[1] / 1e3, hypot(f2[0], f2[1]) / 1e3, atan2(f2[1], f2[0]) * 180 / M_PI,
+           s.pin[j2][0] / 1e3, s.pin[j2][1] / 1e3, s2 / 1e3, T51_F2_STATIC);
     CHECK_REL(v_held, s.extra_load, 1e-5);
     CHECK_NEAR(f1[0], s.pin[j1][0], 1e-4 * s1);
     CHECK_NEAR(f1[1], s.pin[j1][1], 1e-4 * s1);

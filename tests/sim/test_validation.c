@@ -11,11 +11,11 @@
 #define SRC BHL_SOURCE_DIR
 
 typedef struct obs {
-    double speed0, speed22;     /* rpm */
-    double x0, x_min_3, x_max_3;/* lift extension, and its range until t = 3 s, mm */
-    double head0;               /* initial head pressure, bar */
-    double rod_max;             /* rod-side pressure, max over the run, bar */
-    double head_late_sum;       /* head pressure after the end of stroke (t > eos + 0.5 s) */
+    double speed0, speed22;      /* rpm */
+    double x0, x_min_3, x_max_3; /* lift extension, and its range until t = 3 s, mm */
+    double head0;                /* initial head pressure, bar */
+    double rod_max;              /* rod-side pressure, max over the run, bar */
+    double head_late_sum;        /* head pressure after the end of stroke (t > eos + 0.5 s) */
     long head_late_n;
     double eos;
 } obs;
