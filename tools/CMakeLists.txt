@@ -21,3 +21,18 @@ bhl_tool(bench_serve bench_serve.c)
 bhl_tool(bench_mac bench_mac.c)
 bhl_tool(validate validate.c validate_feel.c)
 bhl_tool(soak soak.c)
+
+# peer: the same linkage and frames in MuJoCo (tools/peer; libmujoco-dev, for benchmarking
+# only: tools/setup.sh --peer installs it).  Without it the peer test reports itself skipped.
+# (Debian 12's mujocoConfig.cmake names /usr/include/libqhull_r, which only libqhull-dev
+# brings: the header and the library are found directly instead)
+# (the root enables testing after this directory: the peer test needs it here already)
+enable_testing()
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
+find_library(MUJOCO_LIBRARY mujoco)
+if(MUJOCO_INCLUDE_DIR AND MUJOCO_LIBRARY)
+  add_subdirectory(peer)
+else()
+  add_test(NAME peer_mjcf COMMAND ${CMAKE_COMMAND} -E echo "peer_mjcf: skipped (libmujoco-dev not installed)")
+  set_tests_properties(peer_mjcf PROPERTIES LABELS peer SKIP_REGULAR_EXPRESSION "skipped")
+endif()
