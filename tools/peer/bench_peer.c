@@ -25,6 +25,7 @@
 #include "peer_history.h"
 #include "peer_mjcf.h"
 #include "peer_mujoco.h"
+#include "peer_replay.h"
 
 #include "bhl/bhl.h"
 #include "bhl/kin.h"
@@ -72,11 +73,22 @@ static double median(const double *v, int n)
     return n % 2 ? s[n / 2] : 0.5 * (s[n / 2 - 1] + s[n / 2]);
 }
 
+/* the peak resident set of this process image, MB: VmHWM (getrusage's ru_maxrss survives
+ * exec, so a child spawned from a large parent would report the parent's) */
 static double peak_rss_mb(void)
 {
-    struct rusage ru;
-    getrusage(RUSAGE_SELF, &ru);
-    return ru.ru_maxrss / 1024.0;
+    FILE *f = fopen("/proc/self/status", "r");
+    char line[256];
+    double kb = -1;
+    while (f && fgets(line, sizeof line, f))
+        if (!strncmp(line, "VmHWM:", 6)) kb = strtod(line + 6, NULL);
+    if (f) fclose(f);
+    if (kb < 0) {
+        struct rusage ru;
+        getrusage(RUSAGE_SELF, &ru);
+        kb = (double)ru.ru_maxrss;
+    }
+    return kb / 1024.0;
 }
 
 static int mkdir_p(const char *dir)
@@ -124,164 +136,39 @@ static peer_mj_settings settings_named(const char *name, int *ok)
     return s;
 }
 
-/* ---------------------------------------------------------------- replays */
-
-typedef struct traj {
-    long n;
-    double *x[2], *cog[2], *gap;
-    double (*pin)[BHL_MAX_JOINTS][2];
-} traj;
-
-static int traj_alloc(traj *t, long n)
+/* the three trajectories side by side (co-simulation, ours replayed, MuJoCo), for plots */
+static void write_traj(const bhl_model *m, const peer_history *h, const peer_traj *o, const peer_traj *mj,
+                       const char *path)
 {
-    memset(t, 0, sizeof *t);
-    t->n = n;
-    for (int k = 0; k < 2; k++) {
-        t->x[k] = calloc((size_t)n, sizeof(double));
-        t->cog[k] = calloc((size_t)n, sizeof(double));
-        if (!t->x[k] || !t->cog[k]) return -1;
-    }
-    t->gap = calloc((size_t)n, sizeof(double));
-    t->pin = calloc((size_t)n, sizeof *t->pin);
-    return t->gap && t->pin ? 0 : -1;
-}
-
-static void traj_free(traj *t)
-{
-    for (int k = 0; k < 2; k++) free(t->x[k]), free(t->cog[k]);
-    free(t->gap);
-    free(t->pin);
-    memset(t, 0, sizeof *t);
-}
-
-static bhl_mech_opts replay_opts(void)
-{
-    /* the recorded forces already hold the friction and the stops as they were applied */
-    bhl_mech_opts o = bhl_mech_default_opts();
-    o.friction = 0;
-    o.stops = 0;
-    o.contact_substeps = 1;
-    return o;
-}
-
-/* ours: bhl_mech driven by the recorded forces; times per step in us (wall, thread CPU) */
-static int replay_ours(const bhl_model *m, const peer_history *h, traj *out, double *us,
-                       double *cpu_us)
-{
-    char err[BHL_ERRLEN];
-    bhl_mech_opts o = replay_opts();
-    bhl_mech *mc = bhl_mech_create(m, h->ext0[0], h->ext0[1], h->payload, h->h, &o, err, sizeof err);
-    if (!mc) {
-        fprintf(stderr, "bench_peer: %s\n", err);
-        return -1;
-    }
-    const bhl_mech_output *mo = bhl_mech_out(mc);
-    bhl_mech_input in;
-    memset(&in, 0, sizeof in);
-    double t0 = now_s(CLOCK_MONOTONIC), c0 = now_s(CLOCK_THREAD_CPUTIME_ID);
+    FILE *f = fopen(path, "w");
+    if (!f) return;
+    int jf1 = bhl_model_joint(m, "chassis_arm"), jf2 = bhl_model_joint(m, "liftrod_arm");
+    fprintf(f, "t_s,x_lift_cosim_m,x_lift_ours_m,x_lift_mujoco_m,x_bucket_cosim_m,x_bucket_ours_m,"
+               "x_bucket_mujoco_m,cog_x_cosim_m,cog_x_ours_m,cog_x_mujoco_m,cog_y_cosim_m,"
+               "cog_y_ours_m,cog_y_mujoco_m,loop_gap_mujoco_m,f_lift_N,f_bucket_N,"
+               "F1x_ours_N,F1y_ours_N,F1x_mujoco_N,F1y_mujoco_N,F2x_ours_N,F2y_ours_N,"
+               "F2x_mujoco_N,F2y_mujoco_N\n");
     for (long k = 0; k < h->n; k++) {
-        in.f_lift = h->f[0][k];
-        in.f_bucket = h->f[1][k];
-        if (bhl_mech_step(mc, &in) != BHL_OK) {
-            fprintf(stderr, "bench_peer: ours: step %ld failed\n", k);
-            bhl_mech_destroy(mc);
-            return -1;
-        }
-        if (out) {
-            out->x[0][k] = mo->x_lift;
-            out->x[1][k] = mo->x_bucket;
-            out->cog[0][k] = mo->bucket_cog[0];
-            out->cog[1][k] = mo->bucket_cog[1];
-            memcpy(out->pin[k], mo->pin, sizeof out->pin[k]);
-        }
+        fprintf(f, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.4g,%.9g,%.9g",
+                h->t[k], h->x[0][k], o->x[0][k], mj->x[0][k], h->x[1][k], o->x[1][k],
+                mj->x[1][k], h->cog[0][k], o->cog[0][k], mj->cog[0][k], h->cog[1][k],
+                o->cog[1][k], mj->cog[1][k], mj->gap[k], h->f[0][k], h->f[1][k]);
+        int js[2] = {jf1, jf2};
+        for (int q = 0; q < 2; q++)
+            if (js[q] >= 0)
+                fprintf(f, ",%.9g,%.9g,%.9g,%.9g", o->pin[k][js[q]][0], o->pin[k][js[q]][1],
+                        mj->pin[k][js[q]][0], mj->pin[k][js[q]][1]);
+            else
+                fprintf(f, ",,,,");
+        fprintf(f, "\n");
     }
-    double t1 = now_s(CLOCK_MONOTONIC), c1 = now_s(CLOCK_THREAD_CPUTIME_ID);
-    if (us) *us = (t1 - t0) / (double)h->n * 1e6;
-    if (cpu_us) *cpu_us = (c1 - c0) / (double)h->n * 1e6;
-    bhl_mech_destroy(mc);
-    return 0;
-}
-
-/* MuJoCo: the same forces on its slide joints; mode 0 mj_step alone, 1 with pin loads */
-static int replay_mj(peer_mj *p, const bhl_pose *poses0, const peer_history *h, int mode,
-                     traj *out, double *us, double *cpu_us)
-{
-    peer_mj_set_poses(p, poses0);
-    peer_mj_out o;
-    double t0 = now_s(CLOCK_MONOTONIC), c0 = now_s(CLOCK_THREAD_CPUTIME_ID);
-    for (long k = 0; k < h->n; k++) {
-        peer_mj_step(p, h->f[0][k], h->f[1][k], mode, &o);
-        if (out) {
-            out->x[0][k] = o.x_lift;
-            out->x[1][k] = o.x_bucket;
-            out->cog[0][k] = o.bucket_cog[0];
-            out->cog[1][k] = o.bucket_cog[1];
-            out->gap[k] = o.loop_gap;
-            memcpy(out->pin[k], o.pin, sizeof out->pin[k]);
-        }
-    }
-    double t1 = now_s(CLOCK_MONOTONIC), c1 = now_s(CLOCK_THREAD_CPUTIME_ID);
-    if (us) *us = (t1 - t0) / (double)h->n * 1e6;
-    if (cpu_us) *cpu_us = (c1 - c0) / (double)h->n * 1e6;
-    return 0;
-}
-
-/* agreement of two trajectories */
-typedef struct agree {
-    double dx[2];   /* max |x_a - x_b|, m */
-    double dcog;    /* max |cog_a - cog_b|, m */
-    double gap;     /* b's largest loop gap, m */
-    int n_pins;
-    int pin_joint[BHL_MAX_JOINTS];
-    double pin_max[BHL_MAX_JOINTS];  /* a's largest |F|, N */
-    double pin_dmax[BHL_MAX_JOINTS]; /* max |F_a - F_b|, N */
-    double pin_rms[BHL_MAX_JOINTS];  /* rms |F_a - F_b|, N */
-    double pin_peak_b[BHL_MAX_JOINTS];
-    double pin_dmax_t[BHL_MAX_JOINTS]; /* when, s */
-    double worst_rel;                /* max over pins of pin_dmax / pin_max */
-    int worst;                       /* its joint */
-} agree;
-
-static void compare(const bhl_model *m, const peer_history *h, const traj *a, const traj *b,
-                    int with_pins, agree *r)
-{
-    memset(r, 0, sizeof *r);
-    for (long k = 0; k < a->n; k++) {
-        for (int c = 0; c < 2; c++) {
-            double d = fabs(a->x[c][k] - b->x[c][k]);
-            if (d > r->dx[c]) r->dx[c] = d;
-        }
-        double d = hypot(a->cog[0][k] - b->cog[0][k], a->cog[1][k] - b->cog[1][k]);
-        if (d > r->dcog) r->dcog = d;
-        if (b->gap && b->gap[k] > r->gap) r->gap = b->gap[k];
-    }
-    if (!with_pins) return;
-    const bhl_mechanism *me = &m->mech;
-    r->worst = -1;
-    for (int j = 0; j < me->n_joints; j++) {
-        if (me->joints[j].type != BHL_REVOLUTE) continue;
-        int i = r->n_pins++;
-        r->pin_joint[i] = j;
-        double ss = 0;
-        for (long k = 0; k < a->n; k++) {
-            const double *fa = a->pin[k][j], *fb = b->pin[k][j];
-            double na = hypot(fa[0], fa[1]), nb = hypot(fb[0], fb[1]);
-            double dd = hypot(fa[0] - fb[0], fa[1] - fb[1]);
-            if (na > r->pin_max[i]) r->pin_max[i] = na;
-            if (nb > r->pin_peak_b[i]) r->pin_peak_b[i] = nb;
-            if (dd > r->pin_dmax[i]) r->pin_dmax[i] = dd, r->pin_dmax_t[i] = h->t[k];
-            ss += dd * dd;
-        }
-        r->pin_rms[i] = sqrt(ss / (double)a->n);
-        double rel = r->pin_max[i] > 0 ? r->pin_dmax[i] / r->pin_max[i] : 0;
-        if (rel > r->worst_rel || r->worst < 0) r->worst_rel = rel, r->worst = i;
-    }
+    fclose(f);
 }
 
 /* ---------------------------------------------------------------- children */
 
 /* run this program again with args; its stdout into buf; exit status */
-static int run_child(char *const args[], char *buf, size_t n)
+static int run_child(const char *prog, char *const args[], char *buf, size_t n)
 {
     int fd[2];
     if (pipe(fd)) return -1;
@@ -290,7 +177,7 @@ static int run_child(char *const args[], char *buf, size_t n)
     posix_spawn_file_actions_adddup2(&fa, fd[1], STDOUT_FILENO);
     posix_spawn_file_actions_addclose(&fa, fd[0]);
     pid_t pid;
-    int rc = posix_spawn(&pid, "/proc/self/exe", &fa, NULL, args, environ);
+    int rc = posix_spawn(&pid, prog, &fa, NULL, args, environ);
     posix_spawn_file_actions_destroy(&fa);
     close(fd[1]);
     if (rc) {
@@ -478,55 +365,6 @@ static int write_render_mjcf(const bhl_model *m, const peer_tree *t, const rende
         return -1;
     }
     return 0;
-}
-
-/* ---------------------------------------------------------------- child: mechanism memory */
-
-/* bench_peer child mech ENGINE HISTORY MACHINE [XML]: one replay, then RESULT with the peak RSS */
-static int child_mech(int argc, char **argv)
-{
-    if (argc < 5) return 2;
-    const char *engine = argv[2], *hist = argv[3], *machine = argv[4];
-    char err[BHL_ERRLEN];
-    bhl_model *m = bhl_model_load(machine, err, sizeof err);
-    if (!m) {
-        fprintf(stderr, "bench_peer: %s\n", err);
-        return 2;
-    }
-    peer_history h;
-    if (peer_history_read(hist, &h, err, sizeof err)) {
-        fprintf(stderr, "bench_peer: %s\n", err);
-        bhl_model_free(m);
-        return 2;
-    }
-    double base = peak_rss_mb(), us = 0;
-    int rc = 0;
-    if (!strcmp(engine, "ours")) {
-        rc = replay_ours(m, &h, NULL, &us, NULL);
-    } else if (!strcmp(engine, "mujoco") && argc >= 6) {
-        peer_tree t;
-        bhl_pose p0[BHL_MAX_BODIES];
-        if (peer_tree_build(m, &t, err, sizeof err) ||
-            bhl_kin_solve(m, h.ext0[0], h.ext0[1], NULL, p0, err, sizeof err)) {
-            fprintf(stderr, "bench_peer: %s\n", err);
-            rc = -1;
-        } else {
-            peer_mj *p = peer_mj_open(argv[5], m, &t, err, sizeof err);
-            if (!p) {
-                fprintf(stderr, "bench_peer: %s\n", err);
-                rc = -1;
-            } else {
-                rc = replay_mj(p, p0, &h, 0, NULL, &us, NULL);
-                peer_mj_close(p);
-            }
-        }
-    } else if (strcmp(engine, "none")) {
-        rc = -1;
-    }
-    printf("RESULT engine=%s rss_mb=%.2f base_mb=%.2f us=%.3f\n", engine, peak_rss_mb(), base, us);
-    peer_history_free(&h);
-    bhl_model_free(m);
-    return rc ? 3 : 0;
 }
 
 /* ---------------------------------------------------------------- child: frames */
@@ -769,6 +607,7 @@ typedef struct common {
     int n_hist;
     char settings[256];
     render_cfg rc;
+    peer_track track;
 } common;
 
 static const char *base_name(const char *path, char *buf, size_t n)
@@ -805,6 +644,52 @@ static int do_record(const common *c, const char *scenario, char *hpath, size_t 
 
 static FILE *g_json; /* OUT/peer.json while a verb writes it */
 
+/* a program beside this one (peer_mem) */
+static void sibling(const char *name, char *out, size_t n)
+{
+    char self[1024];
+    ssize_t len = readlink("/proc/self/exe", self, sizeof self - 1);
+    self[len > 0 ? len : 0] = 0;
+    char *slash = strrchr(self, '/');
+    if (slash) *slash = 0;
+    snprintf(out, n, "%s/%s", slash ? self : ".", name);
+}
+
+/* the peak RSS of one replay alone, in a process of its own (peer_mem, which links no GL) */
+static double replay_rss(const char *engine, const char *hpath, const char *machine,
+                         const peer_track *tr, const char *xml)
+{
+    char prog[1100], ks[32], ds[32], buf[4096];
+    sibling("peer_mem", prog, sizeof prog);
+    snprintf(ks, sizeof ks, "%.17g", tr->k);
+    snprintf(ds, sizeof ds, "%.17g", tr->d);
+    char *args[] = {prog, (char *)engine, (char *)hpath, (char *)machine, ks, ds, (char *)xml, NULL};
+    if (run_child(prog, args, buf, sizeof buf) != 0) return NAN;
+    return result_value(buf, "rss_mb");
+}
+
+static void print_agree(const bhl_model *m, const char *what, const peer_agree *a, int pins)
+{
+    printf("%s: lift extension %.4g mm, bucket extension %.4g mm, bucket COG %.4g mm; first 1 mm "
+           "apart at %s%.3f s; applied forces differ by %.4g / %.4g N (lift / bucket)",
+           what, a->dx[0] * 1e3, a->dx[1] * 1e3, a->dcog * 1e3, a->t_1mm < 0 ? "(never) " : "",
+           a->t_1mm, a->df[0], a->df[1]);
+    if (a->gap > 0) printf("; MuJoCo's largest loop gap %.3g mm", a->gap * 1e3);
+    printf("\n");
+    if (!pins) return;
+    printf("  pin loads, max |F_ours - F_mujoco| over the run against ours' largest |F|:\n");
+    for (int i = 0; i < a->n_pins; i++) {
+        int j = a->pin_joint[i];
+        printf("    %-18s peak %9.2f / %9.2f kN  max diff %9.4f kN (%7.4f %%, at %.3f s)  rms "
+               "%.4f kN\n",
+               m->mech.joints[j].name, a->pin_max[i] / 1e3, a->pin_peak_b[i] / 1e3,
+               a->pin_dmax[i] / 1e3, 100 * a->pin_dmax[i] / a->pin_max[i], a->pin_dmax_t[i],
+               a->pin_rms[i] / 1e3);
+    }
+    printf("  worst pin: %s %.4f %%\n", m->mech.joints[a->pin_joint[a->worst]].name,
+           100 * a->worst_rel);
+}
+
 static int mech_one(const common *c, const char *hpath)
 {
     char err[BHL_ERRLEN];
@@ -824,24 +709,29 @@ static int mech_one(const common *c, const char *hpath)
     peer_tree t;
     bhl_pose p0[BHL_MAX_BODIES];
     int rc = 0;
+    peer_traj co, ours, ours2, mj;
+    memset(&co, 0, sizeof co);
+    memset(&ours, 0, sizeof ours);
+    memset(&ours2, 0, sizeof ours2);
+    memset(&mj, 0, sizeof mj);
     if (peer_tree_build(m, &t, err, sizeof err) ||
         bhl_kin_solve(m, h.ext0[0], h.ext0[1], NULL, p0, err, sizeof err)) {
         fprintf(stderr, "bench_peer: %s\n", err);
         rc = 2;
         goto out;
     }
-    traj co, ours, mj;
-    memset(&co, 0, sizeof co);
-    if (traj_alloc(&ours, h.n) || traj_alloc(&mj, h.n)) {
+    if (peer_traj_alloc(&ours, h.n) || peer_traj_alloc(&ours2, h.n) ||
+        peer_traj_alloc(&mj, h.n)) {
         fprintf(stderr, "bench_peer: out of memory\n");
         rc = 3;
-        goto out_t;
+        goto out;
     }
     co.n = h.n;
     co.x[0] = h.x[0], co.x[1] = h.x[1], co.cog[0] = h.cog[0], co.cog[1] = h.cog[1];
+    const peer_track open_loop = {0, 0}, track = c->track;
     printf("\n== mechanism: %s (%ld steps of %g ms, payload %g kg), MuJoCo %s\n", h.scenario, h.n,
            h.h * 1e3, h.payload, peer_mj_version());
-    printf("tree: ");
+    printf("MuJoCo's tree: ");
     for (int i = 0; i < t.n_bodies; i++) {
         int b = t.order[i];
         printf("%s%s<-%s", i ? ", " : "", m->mech.bodies[b].name,
@@ -850,23 +740,44 @@ static int mech_one(const common *c, const char *hpath)
     printf("; connect:");
     for (int l = 0; l < t.n_loops; l++) printf(" %s", m->mech.joints[t.loop[l]].name);
     printf("\n");
-    if (replay_ours(m, &h, &ours, NULL, NULL)) {
+    /* ours against the co-simulation that recorded the forces, and against itself with the
+     * forces changed by one part in 1e12: how fast the pure replay of this linkage diverges */
+    if (peer_replay_ours(m, &h, &open_loop, &ours, NULL, NULL)) {
         rc = 3;
-        goto out_t;
+        goto out;
     }
-    agree a0;
-    compare(m, &h, &co, &ours, 0, &a0);
-    printf("ours replayed vs the co-simulation that recorded it: extensions %.3g / %.3g m, bucket "
-           "COG %.3g m\n",
-           a0.dx[0], a0.dx[1], a0.dcog);
+    peer_agree a0, a1;
+    peer_compare(m, &h, &co, &ours, 0, &a0);
+    print_agree(m, "pure replay, ours vs the co-simulation that recorded it", &a0, 0);
+    {
+        peer_history hp = h;
+        double *fl = malloc((size_t)h.n * sizeof *fl);
+        for (long k = 0; k < h.n; k++) fl[k] = h.f[0][k] * (1 + 1e-12);
+        hp.f[0] = fl;
+        peer_replay_ours(m, &hp, &open_loop, &ours2, NULL, NULL);
+        free(fl);
+        peer_compare(m, &h, &ours, &ours2, 0, &a1);
+        print_agree(m, "pure replay, ours vs ours with the lift force 1e-12 larger", &a1, 0);
+    }
     if (g_json)
-        fprintf(g_json, "  \"%s\": {\"steps\": %ld, \"replay_vs_cosim_m\": %.6g, \"settings\": {",
-                h.scenario, h.n, fmax(fmax(a0.dx[0], a0.dx[1]), a0.dcog));
-    /* every requested MuJoCo setting */
+        fprintf(g_json,
+                "  \"%s\": {\"steps\": %ld, \"track_k_N_per_m\": %.6g, \"track_d_N_s_per_m\": %.6g, "
+                "\"pure_replay_vs_cosim_1mm_s\": %.6g, \"pure_replay_self_1e-12_1mm_s\": %.6g, "
+                "\"settings\": {",
+                h.scenario, h.n, track.k, track.d, a0.t_1mm, a1.t_1mm);
+    /* tracked replay, ours: the reference for every MuJoCo setting */
+    if (peer_replay_ours(m, &h, &track, &ours, NULL, NULL)) {
+        rc = 3;
+        goto out;
+    }
+    peer_compare(m, &h, &co, &ours, 0, &a0);
+    printf("tracked replay (K %.3g N/m, D %.3g N s/m), ours vs the co-simulation: %.4g / %.4g mm, "
+           "COG %.4g mm\n",
+           track.k, track.d, a0.dx[0] * 1e3, a0.dx[1] * 1e3, a0.dcog * 1e3);
     char list[256];
     snprintf(list, sizeof list, "%s", c->settings);
     int first = 1;
-    for (char *tok = strtok(list, ","); tok; tok = strtok(NULL, ",")) {
+    for (char *tok = strtok(list, ","); tok && rc == 0; tok = strtok(NULL, ",")) {
         int ok;
         peer_mj_settings s = settings_named(tok, &ok);
         if (!ok) {
@@ -888,79 +799,71 @@ static int mech_one(const common *c, const char *hpath)
             rc = 3;
             break;
         }
-        replay_mj(p, p0, &h, 1, &mj, NULL, NULL);
-        agree a;
-        compare(m, &h, &ours, &mj, 1, &a);
         int nv, neq, nefc;
         peer_mj_sizes(p, &nv, &neq, &nefc);
+        printf("\n-- MuJoCo settings \"%s\": integrator %s, solver %s, %d iterations, tolerance "
+               "%g, solref %g %g, solimp %g %g %g; nv %d, %d connect constraints, %d rows (%s)\n",
+               s.name, s.integrator, s.solver, s.iterations, s.tolerance,
+               s.solref[0] == 0 ? 2 * h.h : s.solref[0], s.solref[1], s.solimp[0], s.solimp[1],
+               s.solimp[2], nv, neq, nefc, xml);
+        peer_agree ap, a;
+        peer_replay_mj(p, p0, &h, &open_loop, 1, &mj, NULL, NULL);
+        peer_replay_ours(m, &h, &open_loop, &ours2, NULL, NULL);
+        peer_compare(m, &h, &ours2, &mj, 0, &ap);
+        print_agree(m, "pure replay, ours vs MuJoCo", &ap, 0);
+        peer_replay_mj(p, p0, &h, &track, 1, &mj, NULL, NULL);
+        peer_compare(m, &h, &ours, &mj, 1, &a);
+        print_agree(m, "tracked replay, ours vs MuJoCo", &a, 1);
+        char tpath[1200];
+        snprintf(tpath, sizeof tpath, "%s/%s.%s.traj.csv", c->out, h.scenario, s.name);
+        write_traj(m, &h, &ours, &mj, tpath);
         /* time per step, alternating: ours, MuJoCo's mj_step, MuJoCo with the pin loads */
         double us_o[MAX_RUNS], us_m0[MAX_RUNS], us_m1[MAX_RUNS], cpu_o[MAX_RUNS],
             cpu_m0[MAX_RUNS], cpu_m1[MAX_RUNS];
-        replay_ours(m, &h, NULL, NULL, NULL); /* warm-up */
-        replay_mj(p, p0, &h, 0, NULL, NULL, NULL);
+        peer_replay_ours(m, &h, &track, NULL, NULL, NULL); /* warm-up */
+        peer_replay_mj(p, p0, &h, &track, 0, NULL, NULL, NULL);
         for (int r = 0; r < c->runs && rc == 0; r++) {
-            if (replay_ours(m, &h, NULL, &us_o[r], &cpu_o[r])) rc = 3;
-            replay_mj(p, p0, &h, 0, NULL, &us_m0[r], &cpu_m0[r]);
-            replay_mj(p, p0, &h, 1, NULL, &us_m1[r], &cpu_m1[r]);
+            if (peer_replay_ours(m, &h, &track, NULL, &us_o[r], &cpu_o[r])) rc = 3;
+            peer_replay_mj(p, p0, &h, &track, 0, NULL, &us_m0[r], &cpu_m0[r]);
+            peer_replay_mj(p, p0, &h, &track, 1, NULL, &us_m1[r], &cpu_m1[r]);
         }
         peer_mj_close(p);
         if (rc) break;
         double mo = median(us_o, c->runs), mm0 = median(us_m0, c->runs),
                mm1 = median(us_m1, c->runs);
-        /* peak memory of each engine alone: one child process each */
-        char buf[4096], *args_o[] = {"bench_peer", "child", "mech", "ours", (char *)hpath, h.machine, NULL},
-                        *args_m[] = {"bench_peer", "child", "mech", "mujoco", (char *)hpath, h.machine, xml, NULL},
-                        *args_n[] = {"bench_peer", "child", "mech", "none", (char *)hpath, h.machine, NULL};
-        double rss_o = NAN, rss_m = NAN, rss_n = NAN;
-        if (run_child(args_o, buf, sizeof buf) == 0) rss_o = result_value(buf, "rss_mb");
-        if (run_child(args_m, buf, sizeof buf) == 0) rss_m = result_value(buf, "rss_mb");
-        if (run_child(args_n, buf, sizeof buf) == 0) rss_n = result_value(buf, "rss_mb");
-        printf("\n-- MuJoCo settings \"%s\": integrator %s, solver %s, %d iterations, tolerance %g, "
-               "solref %g %g, solimp %g %g %g; nv %d, %d connect constraints, %d rows  (%s)\n",
-               s.name, s.integrator, s.solver, s.iterations, s.tolerance,
-               s.solref[0] == 0 ? 2 * h.h : s.solref[0], s.solref[1], s.solimp[0], s.solimp[1],
-               s.solimp[2], nv, neq, nefc, xml);
-        printf("agreement, ours vs MuJoCo: lift extension %.3g mm, bucket extension %.3g mm, "
-               "bucket COG %.3g mm (MuJoCo's largest loop gap %.3g mm)\n",
-               a.dx[0] * 1e3, a.dx[1] * 1e3, a.dcog * 1e3, a.gap * 1e3);
-        printf("pin loads, max |F_ours - F_mujoco| over the run / ours' largest |F|:\n");
-        for (int i = 0; i < a.n_pins; i++) {
-            int j = a.pin_joint[i];
-            printf("  %-18s peak %9.1f / %9.1f kN  max diff %8.3f kN (%6.3f %%, at %.3f s)  rms "
-                   "%.3f kN\n",
-                   m->mech.joints[j].name, a.pin_max[i] / 1e3, a.pin_peak_b[i] / 1e3,
-                   a.pin_dmax[i] / 1e3, 100 * a.pin_dmax[i] / a.pin_max[i], a.pin_dmax_t[i],
-                   a.pin_rms[i] / 1e3);
-        }
-        printf("worst pin: %s %.3f %%\n", m->mech.joints[a.pin_joint[a.worst]].name,
-               100 * a.worst_rel);
+        double rss_o = replay_rss("ours", hpath, h.machine, &track, xml),
+               rss_m = replay_rss("mujoco", hpath, h.machine, &track, xml),
+               rss_n = replay_rss("none", hpath, h.machine, &track, xml);
         printf("time per step (%d runs, medians; thread CPU): ours %.2f us (%.2f), MuJoCo mj_step "
-               "%.2f us (%.2f), MuJoCo with pin loads %.2f us (%.2f)\n",
+               "%.2f us (%.2f), MuJoCo with the pin loads %.2f us (%.2f)\n",
                c->runs, mo, median(cpu_o, c->runs), mm0, median(cpu_m0, c->runs), mm1,
                median(cpu_m1, c->runs));
-        printf("ratio ours / MuJoCo: %.3f (mj_step), %.3f (with pin loads)\n", mo / mm0, mo / mm1);
-        printf("peak RSS, one replay alone: ours %.1f MB, MuJoCo %.1f MB (the process with the "
-               "model and history loaded, no engine: %.1f MB)\n",
+        printf("ratio ours / MuJoCo: %.3f (mj_step), %.3f (with the pin loads)\n", mo / mm0,
+               mo / mm1);
+        printf("peak RSS, one replay in a process of its own: ours %.2f MB, MuJoCo %.2f MB (the "
+               "same process with the model and history loaded and no engine: %.2f MB)\n",
                rss_o, rss_m, rss_n);
         if (g_json) {
             fprintf(g_json,
                     "%s\n    \"%s\": {\"us_ours\": %.4g, \"us_mujoco_step\": %.4g, "
                     "\"us_mujoco_pins\": %.4g, \"ratio_step\": %.4g, \"ratio_pins\": %.4g, "
-                    "\"dx_lift_mm\": %.4g, \"dx_bucket_mm\": %.4g, \"dcog_mm\": %.4g, "
+                    "\"pure_replay_1mm_s\": %.6g, \"dx_lift_mm\": %.4g, \"dx_bucket_mm\": %.4g, "
+                    "\"dcog_mm\": %.4g, \"df_lift_N\": %.4g, \"df_bucket_N\": %.4g, "
                     "\"worst_pin\": \"%s\", \"worst_pin_percent\": %.4g, \"rss_ours_MB\": %.4g, "
                     "\"rss_mujoco_MB\": %.4g, \"rss_none_MB\": %.4g}",
-                    first ? "" : ",", s.name, mo, mm0, mm1, mo / mm0, mo / mm1, a.dx[0] * 1e3,
-                    a.dx[1] * 1e3, a.dcog * 1e3, m->mech.joints[a.pin_joint[a.worst]].name,
-                    100 * a.worst_rel, rss_o, rss_m, rss_n);
+                    first ? "" : ",", s.name, mo, mm0, mm1, mo / mm0, mo / mm1, ap.t_1mm,
+                    a.dx[0] * 1e3, a.dx[1] * 1e3, a.dcog * 1e3, a.df[0], a.df[1],
+                    m->mech.joints[a.pin_joint[a.worst]].name, 100 * a.worst_rel, rss_o, rss_m,
+                    rss_n);
         }
         first = 0;
         fflush(stdout);
     }
     if (g_json) fprintf(g_json, "}},\n");
-out_t:
-    traj_free(&ours);
-    traj_free(&mj);
 out:
+    peer_traj_free(&ours);
+    peer_traj_free(&ours2);
+    peer_traj_free(&mj);
     bhl_model_free(m);
     peer_history_free(&h);
     return rc;
@@ -1011,7 +914,7 @@ static int do_frames(const common *c, const char *hpath)
     printf("MJCF: %s\n", xml);
     for (int r = 0; r < c->runs && rc == 0; r++)
         for (int e = 0; e < 3; e++) {
-            int st = run_child(which[e], last[e], sizeof last[e]);
+            int st = run_child("/proc/self/exe", which[e], last[e], sizeof last[e]);
             if (st) {
                 fprintf(stderr, "bench_peer: frames child %s failed (exit %d)\n", label[e], st);
                 rc = 3;
@@ -1063,7 +966,6 @@ static void usage(void)
 int main(int argc, char **argv)
 {
     if (argc >= 3 && !strcmp(argv[1], "child")) {
-        if (!strcmp(argv[2], "mech")) return child_mech(argc - 1, argv + 1);
         if (!strcmp(argv[2], "frames")) return child_frames(argc - 1, argv + 1);
         return 2;
     }
@@ -1078,6 +980,7 @@ int main(int argc, char **argv)
     c.runs = 7;
     snprintf(c.settings, sizeof c.settings, "stiff");
     c.rc = (render_cfg){1280, 720, 4, 1, 4096, 0, 0, 30};
+    c.track = (peer_track){1e6, 2e4};
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i];
         int more = i + 1 < argc;
@@ -1103,7 +1006,10 @@ int main(int argc, char **argv)
             c.rc.shadowsize = atoi(argv[++i]);
         else if (!strcmp(a, "--no-mj-shadows"))
             c.rc.shadows = 0;
-        else if (!strcmp(a, "--hud"))
+        else if (!strcmp(a, "--track") && i + 2 < argc) {
+            c.track.k = atof(argv[++i]);
+            c.track.d = atof(argv[++i]);
+        } else if (!strcmp(a, "--hud"))
             c.rc.hud = 1;
         else if (!strcmp(verb, "record") && a[0] != '-' && c.n_scen < MAX_INPUTS)
             c.scen[c.n_scen++] = a;

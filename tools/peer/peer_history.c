@@ -12,16 +12,17 @@
 #include <string.h>
 #include <unistd.h>
 
-#define N_COLS 13
+#define N_COLS 15
 static const char *const COLS[N_COLS] = {
     "t_s",        "f_lift_N",   "f_bucket_N",  "fp_lift_N", "ff_lift_N", "fs_lift_N", "fp_bucket_N",
-    "ff_bucket_N", "fs_bucket_N", "x_lift_m", "x_bucket_m", "cog_x_m",  "cog_y_m"};
+    "ff_bucket_N", "fs_bucket_N", "x_lift_m", "x_bucket_m", "v_lift_m_per_s", "v_bucket_m_per_s",
+    "cog_x_m",  "cog_y_m"};
 
 static double **column(peer_history *h, int c)
 {
     double **cols[N_COLS] = {&h->t,     &h->f[0],  &h->f[1],   &h->fp[0],  &h->ff[0],
                              &h->fs[0], &h->fp[1], &h->ff[1],  &h->fs[1],  &h->x[0],
-                             &h->x[1],  &h->cog[0], &h->cog[1]};
+                             &h->x[1],  &h->v[0],  &h->v[1],   &h->cog[0], &h->cog[1]};
     return cols[c];
 }
 
@@ -90,6 +91,8 @@ static int on_step(void *user, const bhl_sim *sim)
     }
     h->x[0][k] = mo->x_lift;
     h->x[1][k] = mo->x_bucket;
+    h->v[0][k] = mo->v_lift;
+    h->v[1][k] = mo->v_bucket;
     h->cog[0][k] = mo->bucket_cog[0];
     h->cog[1][k] = mo->bucket_cog[1];
     return 0;

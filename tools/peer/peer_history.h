@@ -9,6 +9,7 @@
  *                            bhl_mech_output.friction_* and stop_*)
  *   fp_*, ff_*, fs_*         those three parts (pressure, friction, stop), N
  *   x_lift_m, x_bucket_m     the co-simulation's cylinder extensions at t, m
+ *   v_lift_m_per_s, v_bucket_m_per_s   and their rates, m/s
  *   cog_x_m, cog_y_m         its bucket + payload COG at t, m
  * Header lines start with '#': the scenario, the machine file and its SHA-256, h, the payload
  * and the initial extensions (key = value).  Numbers are written with 17 significant digits, so
@@ -30,6 +31,7 @@ typedef struct peer_history {
     double *f[2];          /* total axial force, lift and bucket, N */
     double *fp[2], *ff[2], *fs[2]; /* pressure, friction, stop parts, N */
     double *x[2];          /* co-simulation extensions, m */
+    double *v[2];          /* and rates, m/s */
     double *cog[2];        /* co-simulation bucket COG, m */
 } peer_history;
 

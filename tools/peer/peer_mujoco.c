@@ -1,14 +1,12 @@
-/* peer_mujoco.c: MuJoCo (physics and renderer) and OSMesa for tools/bench_peer (see the header). */
+/* peer_mujoco.c: MuJoCo's physics for tools/bench_peer (see the header; the renderer is peer_gl.c). */
 #include "peer_mujoco.h"
 
-#include <GL/osmesa.h>
 #include <mujoco/mujoco.h>
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 struct peer_mj {
     mjModel *m;
@@ -22,7 +20,8 @@ struct peer_mj {
     double ext0[2];            /* extensions at qpos0 (the model's initial position) */
     int eq[BHL_MAX_JOINTS];    /* equality id of each loop joint (by model joint), -1 */
     int eq_sign[BHL_MAX_JOINTS]; /* +1: body1 is joint.body[0] */
-    int bucket;                /* MuJoCo id of the bucket (payload fused into it) */
+    int bucket;                /* MuJoCo id of the bucket (payload merged into it) */
+    void *model_ptr, *data_ptr; /* the same, untyped, for peer_gl.c */
 };
 
 const char *peer_mj_version(void)
@@ -98,6 +97,8 @@ peer_mj *peer_mj_open(const char *xml_path, const bhl_model *bm, const peer_tree
         p->eq_sign[j] = b0 >= 0 && m->eq_obj1id[e_id] == p->body[b0] ? 1 : -1;
     }
     p->bucket = p->body[me->bucket_body];
+    p->model_ptr = m;
+    p->data_ptr = p->d;
     mj_forward(m, p->d);
     return p;
 }
@@ -129,7 +130,7 @@ void peer_mj_sizes(const peer_mj *p, int *nv, int *neq, int *nefc)
 
 /* qpos from poses: hinges the relative angle less its initial value, slides the extension
  * less its initial value */
-static void poses_to_qpos(peer_mj *p, const bhl_pose *poses)
+void peer_mj_poses_to_qpos(peer_mj *p, const bhl_pose *poses)
 {
     const bhl_mechanism *me = &p->bm->mech;
     for (int b = 0; b < me->n_bodies; b++) {
@@ -148,7 +149,7 @@ static void poses_to_qpos(peer_mj *p, const bhl_pose *poses)
 void peer_mj_set_poses(peer_mj *p, const bhl_pose *poses)
 {
     mj_resetData(p->m, p->d);
-    poses_to_qpos(p, poses);
+    peer_mj_poses_to_qpos(p, poses);
     mju_zero(p->d->qvel, p->m->nv);
     mj_forward(p->m, p->d);
 }
@@ -231,136 +232,21 @@ void peer_mj_step(peer_mj *p, double f_lift, double f_bucket, int mode, peer_mj_
     read_positions(p, out);
 }
 
-/* ---------------------------------------------------------------- rendering */
 
-typedef const unsigned char *(*get_string_fn)(unsigned int);
-
-struct peer_gl {
-    peer_mj *p;
-    OSMesaContext ctx;
-    unsigned char *dummy; /* OSMesa's own buffer: MuJoCo draws into its offscreen FBO */
-    mjvScene scn;
-    mjvCamera cam;
-    mjvOption opt;
-    mjrContext con;
-    int width, height;
-    char renderer[256];
-    double t_update, t_render, t_read;
-};
-
-static double now_s(void)
+void peer_mj_cylinders(const peer_mj *p, double x[2], double v[2])
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+    for (int k = 0; k < 2; k++) {
+        x[k] = p->slide_q[k] >= 0 ? p->ext0[k] + p->d->qpos[p->slide_q[k]] : 0;
+        v[k] = p->slide_dof[k] >= 0 ? p->d->qvel[p->slide_dof[k]] : 0;
+    }
 }
 
-#define DUMMY_SIDE 16
-
-peer_gl *peer_gl_create(peer_mj *p, int width, int height, char *err, size_t errlen)
+void *peer_mj_raw_model(peer_mj *p)
 {
-    if (p->m->vis.global.offwidth < width || p->m->vis.global.offheight < height) {
-        snprintf(err, errlen, "model's offscreen buffer %dx%d is smaller than %dx%d",
-                 p->m->vis.global.offwidth, p->m->vis.global.offheight, width, height);
-        return NULL;
-    }
-    peer_gl *g = calloc(1, sizeof *g);
-    if (!g) {
-        snprintf(err, errlen, "out of memory");
-        return NULL;
-    }
-    g->p = p;
-    g->width = width;
-    g->height = height;
-    g->ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, NULL);
-    if (!g->ctx) {
-        snprintf(err, errlen, "OSMesaCreateContextExt failed (is libosmesa6 installed?)");
-        free(g);
-        return NULL;
-    }
-    g->dummy = calloc(DUMMY_SIDE * DUMMY_SIDE, 4);
-    if (!g->dummy ||
-        !OSMesaMakeCurrent(g->ctx, g->dummy, 0x1401 /* GL_UNSIGNED_BYTE */, DUMMY_SIDE,
-                           DUMMY_SIDE)) {
-        snprintf(err, errlen, "OSMesaMakeCurrent failed");
-        OSMesaDestroyContext(g->ctx);
-        free(g->dummy);
-        free(g);
-        return NULL;
-    }
-    /* OSMesa hands out every GL entry point as a generic function pointer */
-    OSMESAproc proc = OSMesaGetProcAddress("glGetString");
-    get_string_fn gs;
-    memcpy(&gs, &proc, sizeof gs);
-    if (gs) {
-        const unsigned char *r = gs(0x1F01 /* GL_RENDERER */), *v = gs(0x1F02 /* GL_VERSION */);
-        snprintf(g->renderer, sizeof g->renderer, "%s, OpenGL %s", r ? (const char *)r : "?",
-                 v ? (const char *)v : "?");
-    }
-    mjv_defaultScene(&g->scn);
-    mjv_defaultCamera(&g->cam);
-    mjv_defaultOption(&g->opt);
-    mjr_defaultContext(&g->con);
-    for (int i = 0; i < mjNGROUP; i++) g->opt.sitegroup[i] = 0; /* the pin sites are not drawn */
-    mjv_makeScene(p->m, &g->scn, 200);
-    /* MuJoCo's GL loader finds OSMesaGetProcAddress in the process (we link libOSMesa) */
-    mjr_makeContext(p->m, &g->con, mjFONTSCALE_100);
-    mjr_setBuffer(mjFB_OFFSCREEN, &g->con);
-    if (g->con.currentBuffer != mjFB_OFFSCREEN) {
-        snprintf(err, errlen, "MuJoCo: no offscreen framebuffer on this context");
-        peer_gl_destroy(g);
-        return NULL;
-    }
-    int cam = mj_name2id(p->m, mjOBJ_CAMERA, "view");
-    if (cam < 0) {
-        snprintf(err, errlen, "the model has no camera \"view\"");
-        peer_gl_destroy(g);
-        return NULL;
-    }
-    g->cam.type = mjCAMERA_FIXED;
-    g->cam.fixedcamid = cam;
-    return g;
+    return p->m;
 }
 
-void peer_gl_destroy(peer_gl *g)
+void *peer_mj_raw_data(peer_mj *p)
 {
-    if (!g) return;
-    mjr_freeContext(&g->con);
-    mjv_freeScene(&g->scn);
-    OSMesaDestroyContext(g->ctx);
-    free(g->dummy);
-    free(g);
-}
-
-const char *peer_gl_renderer(const peer_gl *g)
-{
-    return g->renderer;
-}
-
-int peer_gl_draw(peer_gl *g, const bhl_pose *poses, uint8_t *rgb)
-{
-    peer_mj *p = g->p;
-    double t0 = now_s();
-    poses_to_qpos(p, poses);
-    mj_kinematics(p->m, p->d);
-    mj_comPos(p->m, p->d);
-    mj_camlight(p->m, p->d);
-    mjv_updateScene(p->m, p->d, &g->opt, NULL, &g->cam, mjCAT_ALL, &g->scn);
-    double t1 = now_s();
-    mjrRect vp = {0, 0, g->width, g->height};
-    mjr_render(vp, &g->scn, &g->con);
-    double t2 = now_s();
-    mjr_readPixels(rgb, NULL, vp, &g->con);
-    double t3 = now_s();
-    g->t_update = t1 - t0;
-    g->t_render = t2 - t1;
-    g->t_read = t3 - t2;
-    return 0;
-}
-
-void peer_gl_last_times(const peer_gl *g, double *update, double *render, double *read)
-{
-    if (update) *update = g->t_update;
-    if (render) *render = g->t_render;
-    if (read) *read = g->t_read;
+    return p->d;
 }

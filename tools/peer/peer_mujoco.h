@@ -1,7 +1,7 @@
 /* peer_mujoco.h: the MuJoCo side of tools/bench_peer: the linkage loaded from the MJCF that
  * peer_mjcf.c wrote, stepped with cylinder forces, its pin loads read the way bhl_mech reports
- * ours; and MuJoCo's renderer on an OSMesa context.  peer_mujoco.c is the only file that
- * includes MuJoCo or OSMesa (libmujoco-dev 2.2.2, libosmesa6-dev). */
+ * ours (peer_mujoco.c); and MuJoCo's renderer on an OSMesa context (peer_gl.c, the tool's
+ * only OSMesa user).  Only these two files include MuJoCo (libmujoco-dev 2.2.2). */
 #ifndef PEER_MUJOCO_H
 #define PEER_MUJOCO_H
 
@@ -48,7 +48,15 @@ typedef struct peer_mj_out {
  * integrator) and the positions after it, into *out */
 void peer_mj_step(peer_mj *p, double f_lift, double f_bucket, int mode, peer_mj_out *out);
 
-/* ---------------------------------------------------------------- rendering */
+/* the cylinders' extensions (m) and rates (m/s) now */
+void peer_mj_cylinders(const peer_mj *p, double x[2], double v[2]);
+/* qpos from poses (no other computation) */
+void peer_mj_poses_to_qpos(peer_mj *p, const bhl_pose *poses);
+/* the mjModel and mjData, for peer_gl.c */
+void *peer_mj_raw_model(peer_mj *p);
+void *peer_mj_raw_data(peer_mj *p);
+
+/* ---------------------------------------------------------------- rendering (peer_gl.c) */
 
 typedef struct peer_gl peer_gl;
 
