@@ -5,13 +5,23 @@
 #   tools/setup.sh                 install what is missing, build (Release)
 #   BHL_BUILD=build-asan BHL_CMAKE_ARGS="-DBHL_SANITIZE=ON" tools/setup.sh
 #   BHL_NO_INSTALL=1 tools/setup.sh   build only, never touch packages
+#   tools/setup.sh --peer          also the benchmarking-only packages (tools/packages-peer.txt:
+#                                  MuJoCo for tools/peer/bench_peer; bhlsim never links them)
 #
 # Exit status: 0 built; 1 install or build failed.
 set -eu
 cd "$(dirname "$0")/.."
 build=${BHL_BUILD:-build}
+lists=tools/packages.txt
+for arg in "$@"; do
+    case "$arg" in
+    --peer) lists="$lists tools/packages-peer.txt" ;;
+    *) echo "usage: tools/setup.sh [--peer]" >&2; exit 1 ;;
+    esac
+done
 
-want=$(sed -e 's/#.*//' -e '/^[[:space:]]*$/d' tools/packages.txt | awk '{print $1}')
+# shellcheck disable=SC2086
+want=$(cat $lists | sed -e 's/#.*//' -e '/^[[:space:]]*$/d' | awk '{print $1}')
 missing=""
 for p in $want; do
     st=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)

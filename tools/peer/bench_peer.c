@@ -198,6 +198,55 @@ static int run_child(const char *prog, char *const args[], char *buf, size_t n)
     return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
 }
 
+/* run a program (stdout and stderr to /dev/null), its wall time and its peak resident set
+ * (VmHWM read from /proc every 20 ms while it runs: the last reading before it exits) */
+static int run_timed(const char *prog, char *const args[], double *wall, double *hwm_mb)
+{
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+    pid_t pid;
+    double t0 = now_s(CLOCK_MONOTONIC);
+    int rc = posix_spawn(&pid, prog, &fa, NULL, args, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc) return -1;
+    char path[64];
+    snprintf(path, sizeof path, "/proc/%ld/status", (long)pid);
+    double hwm = 0;
+    int st = 0;
+    for (;;) {
+        FILE *f = fopen(path, "r");
+        char line[256];
+        while (f && fgets(line, sizeof line, f))
+            if (!strncmp(line, "VmHWM:", 6)) hwm = fmax(hwm, strtod(line + 6, NULL) / 1024.0);
+        if (f) fclose(f);
+        pid_t w = waitpid(pid, &st, WNOHANG);
+        if (w == pid) break;
+        if (w < 0 && errno != EINTR) return -1;
+        struct timespec ts = {0, 20000000};
+        nanosleep(&ts, NULL);
+    }
+    *wall = now_s(CLOCK_MONOTONIC) - t0;
+    *hwm_mb = hwm;
+    return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+}
+
+/* frame_*.png files in DIR/frames */
+static long count_frames(const char *dir)
+{
+    long n = 0;
+    char p[1200];
+    for (;;) {
+        char d[1100];
+        snprintf(d, sizeof d, "%s/frames", dir);
+        bhl_frame_path(d, n, p, sizeof p);
+        if (access(p, F_OK)) break;
+        n++;
+    }
+    return n;
+}
+
 /* the value after "key=" in a child's RESULT line */
 static double result_value(const char *buf, const char *key)
 {
@@ -608,6 +657,8 @@ typedef struct common {
     char settings[256];
     render_cfg rc;
     peer_track track;
+    int mj_pipe;
+    char scen_path[1024]; /* the scenario of the frames, when one was given */
 } common;
 
 static const char *base_name(const char *path, char *buf, size_t n)
@@ -905,15 +956,23 @@ static int do_frames(const common *c, const char *hpath)
     char *a_p[] = {"bench_peer", "child", "frames", "mujoco-pipe", (char *)hpath, h.machine, dir_p, ws, hs, fs, hud, xml, NULL};
     char *const *which[3] = {a_o, a_m, a_p};
     const char *label[3] = {"ours", "mujoco", "mujoco-pipe"};
-    double fps[3][MAX_RUNS], rss[3][MAX_RUNS], cpu[3][MAX_RUNS];
+    int n_eng = c->mj_pipe ? 3 : 2;
+    double fps[3][MAX_RUNS], rss[3][MAX_RUNS], cpu[3][MAX_RUNS], b_fps[MAX_RUNS], b_rss[MAX_RUNS];
+    int n_b = 0;
     char last[3][4096];
     printf("\n== frames: %s, %dx%d, PNG (level %d, no filter: bhl_png_write for both), MuJoCo MSAA "
            "%d, shadows %s (map %d), %s HUD on ours; %d runs, alternating child processes\n",
            h.scenario, c->rc.width, c->rc.height, bhl_png_default_opts().level, c->rc.samples,
            c->rc.shadows ? "on" : "off", c->rc.shadowsize, c->rc.hud ? "with" : "no", c->runs);
     printf("MJCF: %s\n", xml);
-    for (int r = 0; r < c->runs && rc == 0; r++)
-        for (int e = 0; e < 3; e++) {
+    /* bhlsim render of the same scenario, as a user runs it (its default camera, HUD,
+     * simulation; no video, no plots) */
+    char bhlsim[1100], bdir[1100];
+    sibling("../../bhlsim", bhlsim, sizeof bhlsim);
+    snprintf(bdir, sizeof bdir, "%s/bhlsim_render", c->out);
+    int have_bhlsim = c->scen_path[0] && access(bhlsim, X_OK) == 0 && c->rc.frames == 0;
+    for (int r = 0; r < c->runs && rc == 0; r++) {
+        for (int e = 0; e < n_eng; e++) {
             int st = run_child("/proc/self/exe", which[e], last[e], sizeof last[e]);
             if (st) {
                 fprintf(stderr, "bench_peer: frames child %s failed (exit %d)\n", label[e], st);
@@ -924,9 +983,22 @@ static int do_frames(const common *c, const char *hpath)
             rss[e][r] = result_value(last[e], "rss_mb");
             cpu[e][r] = result_value(last[e], "cpu_ms");
         }
+        if (have_bhlsim && rc == 0) {
+            char *a_b[] = {bhlsim, "render", (char *)c->scen_path, "--out", bdir, "--no-video",
+                           "--no-plots", "--quiet", NULL};
+            double wall, hwm;
+            int st = run_timed(bhlsim, a_b, &wall, &hwm);
+            if (st) {
+                fprintf(stderr, "bench_peer: bhlsim render failed (exit %d)\n", st);
+            } else {
+                b_fps[n_b] = (double)count_frames(bdir) / wall;
+                b_rss[n_b++] = hwm;
+            }
+        }
+    }
     if (rc == 0) {
-        double f[3], mem[3];
-        for (int e = 0; e < 3; e++) {
+        double f[3] = {0, 0, 0}, mem[3] = {0, 0, 0};
+        for (int e = 0; e < n_eng; e++) {
             f[e] = median(fps[e], c->runs);
             mem[e] = median(rss[e], c->runs);
             const char *res = strstr(last[e], "RESULT");
@@ -934,18 +1006,25 @@ static int do_frames(const common *c, const char *hpath)
                    "%.1f MB\n             last run: %s",
                    label[e], f[e], median(cpu[e], c->runs), mem[e], res ? res + 7 : "\n");
         }
-        printf("ratio ours / MuJoCo, frames/s: %.3f (MuJoCo as its users write it: render, read, "
-               "encode in one thread), %.3f (MuJoCo with our PNG pipeline: a writer thread, 4 "
-               "slots)\n",
-               f[0] / f[1], f[0] / f[2]);
+        double bf = n_b ? median(b_fps, n_b) : NAN, bm = n_b ? median(b_rss, n_b) : NAN;
+        if (n_b)
+            printf("bhlsim render %s --no-video --no-plots (its camera, HUD and simulation, "
+                   "process start to exit): %.2f frames/s, peak RSS %.1f MB (VmHWM sampled)\n",
+                   c->scen_path, bf, bm);
+        printf("ratio ours / MuJoCo, frames/s: %.3f", f[0] / f[1]);
+        if (n_eng > 2) printf(" (MuJoCo with our PNG pipeline, a writer thread: %.3f)", f[0] / f[2]);
+        if (n_b) printf("; bhlsim render / MuJoCo: %.3f", bf / f[1]);
+        printf("\n");
         if (g_json)
             fprintf(g_json,
-                    "  \"frames\": {\"width\": %d, \"height\": %d, \"frames\": %d, \"fps_ours\": "
-                    "%.4g, \"fps_mujoco\": %.4g, \"fps_mujoco_pipe\": %.4g, \"ratio\": %.4g, "
-                    "\"ratio_pipe\": %.4g, \"rss_ours_MB\": %.4g, \"rss_mujoco_MB\": %.4g, "
-                    "\"rss_mujoco_pipe_MB\": %.4g},\n",
-                    c->rc.width, c->rc.height, (int)result_value(last[0], "frames"), f[0], f[1],
-                    f[2], f[0] / f[1], f[0] / f[2], mem[0], mem[1], mem[2]);
+                    "  \"frames\": {\"width\": %d, \"height\": %d, \"frames\": %d, \"mj_samples\": "
+                    "%d, \"mj_shadows\": %d, \"mj_shadowsize\": %d, \"fps_ours\": %.4g, "
+                    "\"fps_mujoco\": %.4g, \"ratio\": %.4g, \"rss_ours_MB\": %.4g, "
+                    "\"rss_mujoco_MB\": %.4g, \"fps_bhlsim_render\": %.4g, "
+                    "\"rss_bhlsim_render_MB\": %.4g},\n",
+                    c->rc.width, c->rc.height, (int)result_value(last[0], "frames"),
+                    c->rc.samples, c->rc.shadows, c->rc.shadowsize, f[0], f[1], f[0] / f[1],
+                    mem[0], mem[1], n_b ? bf : -1, n_b ? bm : -1);
     }
     peer_history_free(&h);
     return rc;
@@ -1061,6 +1140,7 @@ int main(int argc, char **argv)
     int rc = 0;
     if (!strcmp(verb, "mech") || all)
         for (int i = 0; i < nh && rc == 0; i++) rc = mech_one(&c, hpaths[i]);
+    if (c.n_scen) snprintf(c.scen_path, sizeof c.scen_path, "%s", c.scen[0]);
     if ((!strcmp(verb, "frames") || all) && rc == 0) rc = do_frames(&c, hpaths[0]);
     if (g_json) {
         fprintf(g_json, "  \"peak_rss_parent_MB\": %.4g\n}\n", peak_rss_mb());

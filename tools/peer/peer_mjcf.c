@@ -344,11 +344,10 @@ static void light_dirs(const peer_mjcf_opts *o, double key[3], double fill[3])
 {
     double back[3] = {o->eye[0] - o->target[0], 0, o->eye[2] - o->target[2]};
     unit3(back);
-    double up[3] = {0, 1, 0}, left[3];
-    cross3(up, back, left); /* up x back: the viewer's left... */
-    /* the viewer looks along -back; right = fwd x up = -back x up = up x back */
-    double right[3] = {left[0], left[1], left[2]};
-    left[0] = -right[0], left[1] = -right[1], left[2] = -right[2];
+    /* the viewer looks along -back: right = -back x up = up x back */
+    double up[3] = {0, 1, 0}, right[3], left[3];
+    cross3(up, back, right);
+    for (int i = 0; i < 3; i++) left[i] = -right[i];
     double ck = cos(50 * M_PI / 180), sk = sin(50 * M_PI / 180), ek = cos(M_PI / 4),
            sek = sin(M_PI / 4);
     double cf = cos(75 * M_PI / 180), sf = sin(75 * M_PI / 180), ef = cos(10 * M_PI / 180),
@@ -368,11 +367,11 @@ static void write_render_assets(const writer *w)
     fputs("    <texture name=\"sky\" type=\"skybox\" builtin=\"gradient\" rgb1=\"0.55 0.70 0.88\" "
           "rgb2=\"0.88 0.91 0.95\" width=\"256\" height=\"256\"/>\n",
           f);
-    fputs("    <texture name=\"grid\" type=\"2d\" builtin=\"checker\" rgb1=\"0.55 0.55 0.53\" "
-          "rgb2=\"0.55 0.55 0.53\" mark=\"edge\" markrgb=\"0.40 0.40 0.39\" width=\"512\" "
+    fputs("    <texture name=\"grid\" type=\"2d\" builtin=\"checker\" rgb1=\"0.78 0.78 0.76\" "
+          "rgb2=\"0.78 0.78 0.76\" mark=\"edge\" markrgb=\"0.55 0.55 0.54\" width=\"512\" "
           "height=\"512\"/>\n",
           f);
-    fputs("    <material name=\"ground\" texture=\"grid\" texrepeat=\"1 1\" texuniform=\"true\"/>\n",
+    fputs("    <material name=\"ground\" texture=\"grid\" texrepeat=\"2 2\" texuniform=\"true\"/>\n",
           f);
     for (int i = 0; i < m->render.n_materials; i++) {
         const bhl_material *mt = &m->render.materials[i];
@@ -449,7 +448,7 @@ static void write_render_world(const writer *w)
     /* a directional light's shadow map is centred at its position */
     fprintf(f,
             "    <light name=\"key\" directional=\"true\" castshadow=\"%s\" pos=\"%.17g %.17g %.17g\" "
-            "dir=\"%.17g %.17g %.17g\" diffuse=\"0.75 0.72 0.66\" specular=\"0.3 0.3 0.3\"/>\n",
+            "dir=\"%.17g %.17g %.17g\" diffuse=\"0.80 0.77 0.70\" specular=\"0.3 0.3 0.3\"/>\n",
             o->shadows ? "true" : "false", tz[0] + 10 * kz[0], tz[1] + 10 * kz[1],
             tz[2] + 10 * kz[2], -kz[0], -kz[1], -kz[2]);
     fprintf(f,
@@ -519,7 +518,7 @@ int peer_mjcf_write(const bhl_model *m, const peer_tree *t, const peer_mjcf_opts
         fprintf(f,
                 "  <visual>\n    <global offwidth=\"%d\" offheight=\"%d\"/>\n"
                 "    <quality shadowsize=\"%d\" offsamples=\"%d\"/>\n"
-                "    <headlight ambient=\"0.30 0.30 0.30\" diffuse=\"0 0 0\" specular=\"0 0 0\"/>\n"
+                "    <headlight ambient=\"0.40 0.40 0.40\" diffuse=\"0 0 0\" specular=\"0 0 0\"/>\n"
                 "  </visual>\n",
                 o->width, o->height, o->shadowsize, o->samples);
         double tz[3];
