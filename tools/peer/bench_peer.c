@@ -1053,6 +1053,7 @@ int main(int argc, char **argv)
         return 2;
     }
     const char *verb = argv[1];
+    setvbuf(stdout, NULL, _IOLBF, 0); /* progress when stdout is a file (tools/bench) */
     common c;
     memset(&c, 0, sizeof c);
     c.out = "out/peer";
