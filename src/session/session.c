@@ -1,9 +1,11 @@
 /* session.c: a machine stepped from outside, with a run's outputs (see session.h) */
-#include "sim/session.h"
+#include "session/session.h"
+
+#include "bhl/checkpoint.h"
 
 #include "common/out.h"
 #include "common/util.h"
-#include "sim/outputs.h"
+#include "session/outputs.h"
 
 #include <errno.h>
 #include <math.h>
