@@ -32,11 +32,43 @@ typedef struct bhl_mech_opts {
 
 bhl_mech_opts bhl_mech_default_opts(void);
 
+/* added for issue 12: the chassis of a run.  mode BHL_CHASSIS_FIXED welds the linkage's
+ * chassis to the world (the thesis; bit-identical to the mechanism before issue 12);
+ * BHL_CHASSIS_TYRES makes it a free planar body (travel x, heave y, pitch) on the model's two
+ * axles (bhl_model.chassis), each axle's wheels one body on a hinge, with a radial
+ * spring-damper tyre against the ground profile, rolling resistance and the slip law
+ * (docs/mechanism-ode.md, "the chassis on tyres").  ground NULL: the model's default profile */
+typedef struct bhl_mech_chassis {
+    int mode;                     /* bhl_chassis_mode; -1: the machine file's */
+    const bhl_ground_def *ground; /* copied at creation */
+} bhl_mech_chassis;
+
 typedef struct bhl_mech_input {
     double f_lift, f_bucket;   /* pressure force, + pushes the rod out, N */
     double p_lift[2];          /* head, rod chamber pressure (friction law), Pa */
     double p_bucket[2];
 } bhl_mech_input;
+
+/* added for issue 12: the chassis on tyres; axle 0 front, 1 rear */
+typedef struct bhl_chassis_out {
+        int on_tyres;               /* 1: the chassis is a free body on its tyres */
+        double x, y, pitch;         /* chassis COG in the world (the linkage frame at t = 0), m;
+                                     * pitch: rotation about z from the start frame, + nose up, rad */
+        double vx, vy, pitch_rate;  /* m/s, rad/s */
+        double travel;              /* chassis COG x less its x at creation, m */
+        double wheel_speed[2];      /* each axle's wheels' spin relative to the chassis,
+                                     * + rolling forward (+x), rad/s */
+        double wheel_centre[2][2];  /* world, m */
+        double load[2];             /* ground's normal force on the axle's tyres (all), N */
+        double traction[2];         /* ground's longitudinal force on them, + forward, N */
+        double slip[2];             /* (omega r - v) / max(|omega r|, |v|) at the contact, - */
+        double deflection[2];       /* radial tyre deflection, m */
+        int airborne[2];            /* 1: the axle's tyres are off the ground */
+        int liftoffs[2];            /* times the axle left the ground */
+        double first_liftoff[2];    /* time of the first, s (-1: never) */
+        double airborne_time[2];    /* time in the air of the current flight, s */
+        double longest_airborne[2]; /* longest flight so far, s */
+} bhl_chassis_out;
 
 typedef struct bhl_mech_output {
     double t;                          /* s */
@@ -60,6 +92,8 @@ typedef struct bhl_mech_output {
     /* added for issue 10: work done over the step on the linkage by each cylinder's pressure
      * force, friction and end stop (force x change of extension, summed over sub-steps), J */
     double work_pressure[2], work_friction[2], work_stop[2];
+    /* added for issue 12: the chassis on tyres (all 0 on a fixed chassis) */
+    bhl_chassis_out chassis;
 } bhl_mech_output;
 
 /* An actuator whose slider_joint is < 0 is absent (synthetic test linkages): its outputs are
@@ -72,7 +106,29 @@ typedef struct bhl_mech_output {
 bhl_mech *bhl_mech_create(const bhl_model *m, double lift_ext, double bucket_ext,
                           double payload_kg, double h, const bhl_mech_opts *opts, char *err,
                           size_t errlen);
+/* added for issue 12: the same with the chassis of the run (NULL: the machine file's mode and
+ * ground); bhl_mech_create is this with NULL */
+bhl_mech *bhl_mech_create_chassis(const bhl_model *m, double lift_ext, double bucket_ext,
+                                  double payload_kg, double h, const bhl_mech_opts *opts,
+                                  const bhl_mech_chassis *chassis, char *err, size_t errlen);
 void bhl_mech_destroy(bhl_mech *mc);
+
+/* added for issue 12, the drivetrain's interface to the chassis on tyres.  Per axle (0 front,
+ * 1 rear) a drive torque (N m at the axle, + drives forward, split equally on its wheels: the
+ * planar model lumps them) applied between the wheels and the chassis, and a brake torque
+ * capacity (N m >= 0 at the axle): a Coulomb brake on the wheels' spin relative to the
+ * chassis, up to that torque (an ODE hinge motor with target speed 0).  They hold until set
+ * again (0, 0, 0, 0 at creation: no drivetrain, free-rolling wheels).  BHL_EINVAL: a value
+ * non-finite or beyond 1e9 N m, a brake < 0, or a fixed chassis (nothing set) */
+int bhl_mech_set_axle_torques(bhl_mech *mc, double t_front, double t_rear, double b_front,
+                              double b_rear);
+/* the outputs it reads back: bhl_mech_out(mc)->chassis (wheel_speed, vx, travel, pose) */
+
+/* added for issue 12: put the machine in motion at travel speed v (m/s, + forward): every body
+ * of a chassis on tyres gets the velocity v along the chassis' x axis, the wheels the spin
+ * that rolls them at it (tests and scenario "initial.travel_speed_kmh").  BHL_EINVAL: fixed
+ * chassis or |v| > 100 m/s */
+int bhl_mech_set_travel_speed(bhl_mech *mc, double v);
 
 /* one step of h; BHL_OK, BHL_EINVAL (an input non-finite or beyond 1e12 N or Pa: nothing
  * done), BHL_ENONFINITE (the state became non-finite: rolled back to the state before the

@@ -306,6 +306,58 @@ typedef struct bhl_operator_def {
     double throttle_full; /* throttle (0..1) with the throttle lever at 1 (full stop), - */
 } bhl_operator_def;
 
+/* ---------------------------------------------------------------- chassis (issue 12) */
+
+#define BHL_MAX_GROUND 64 /* points of a ground height profile */
+
+/* a piecewise-linear ground height profile along the travel direction: y(x) through the
+ * points (x[i], y[i]), x non-decreasing (two points at one x: a vertical step, a kerb);
+ * level beyond the ends.  Thesis (linkage) frame at the start of a run, m */
+typedef struct bhl_ground_def {
+    int n;
+    double x[BHL_MAX_GROUND], y[BHL_MAX_GROUND];
+} bhl_ground_def;
+
+/* one axle: its wheels lumped into one planar wheel (the machine is planar) */
+typedef struct bhl_axle_def {
+    double pos[2];        /* wheel centre in the linkage frame (chassis unloaded), m */
+    int n_wheels;         /* wheels on the axle (the loads and inertia below are per wheel) */
+    double wheel_mass;    /* tyre + rim, one wheel, kg */
+    double wheel_inertia; /* spin inertia of one wheel, kg m^2 */
+    double radius;        /* free (unloaded) tyre radius, m */
+    double stiffness;     /* radial stiffness of one tyre, N/m */
+    double damping;       /* radial damping of one tyre, N s/m */
+    double rolling_resistance; /* rho: rolling-resistance moment / (load x rolling radius), - */
+    double mu;            /* slip law: friction coefficient at full slip, - */
+    double slip_shape;    /* slip law: s0 of F = mu N (1 - exp(-|s| / s0)), - */
+} bhl_axle_def;
+
+/* named points of the bucket that meet the ground (issue 12 point 4) */
+#define BHL_MAX_BUCKET_POINTS 4
+typedef struct bhl_bucket_contact_def {
+    int n;
+    double point[BHL_MAX_BUCKET_POINTS][2]; /* linkage frame at the initial position, m */
+    char name[BHL_MAX_BUCKET_POINTS][BHL_NAME_LEN];
+    double stiffness; /* ground penalty stiffness at each point, N/m */
+    double damping;   /* its damping, N s/m */
+    double mu;        /* Coulomb friction of steel on the ground, - */
+} bhl_bucket_contact_def;
+
+/* the chassis (the "chassis" block): fixed to the world (the thesis) or a free planar body on
+ * two axles of tyres */
+typedef enum bhl_chassis_mode { BHL_CHASSIS_FIXED = 0, BHL_CHASSIS_TYRES = 1 } bhl_chassis_mode;
+typedef struct bhl_chassis_def {
+    int present;            /* the machine description has a "chassis" block */
+    bhl_chassis_mode mode;  /* the machine file's default */
+    double mass;            /* the machine less the loader linkage and the wheels, kg */
+    double cog[2];          /* its COG in the linkage frame, m */
+    double pitch_inertia;   /* about its COG, kg m^2 */
+    double operating_mass;  /* whole machine (informational: mass + linkage + wheels), kg */
+    bhl_axle_def axle[2];   /* 0 front, 1 rear */
+    bhl_ground_def ground;  /* default ground profile */
+    bhl_bucket_contact_def bucket_contact;
+} bhl_chassis_def;
+
 /* ---------------------------------------------------------------- the machine */
 
 typedef struct bhl_model {
@@ -318,6 +370,7 @@ typedef struct bhl_model {
     bhl_mechanism mech;
     bhl_render_def render;
     bhl_operator_def op;
+    bhl_chassis_def chassis;
 } bhl_model;
 
 /* load and validate a machine description; NULL on error with "FILE: key.path: reason" in

@@ -53,6 +53,12 @@ typedef struct bhl_scenario {
     bhl_solver_opts solver;
     int contact_substeps;    /* sub-steps of an exchange step at an end-stop contact (-1: default) */
     bhl_scenario_render render;
+    /* added for issue 12: "chassis": "fixed" | "tyres" (-1: absent, the machine file's mode),
+     * "ground_profile_mm": [x0, y0, x1, y1, ...] (has_ground 0: the machine file's), SI here */
+    int chassis_mode;
+    int has_ground;
+    bhl_ground_def ground;
+    double travel_speed;     /* "initial.travel_speed_kmh": the machine in motion at t = 0, m/s */
 } bhl_scenario;
 
 /* limits on what a scenario may ask for */

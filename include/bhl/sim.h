@@ -31,6 +31,9 @@ typedef struct bhl_sim_init {
     double engine_speed; /* rad/s; 0: low idle */
     bhl_solver_opts solver;
     bhl_mech_opts mech;
+    /* added for issue 12: the chassis (mode -1: the machine file's; ground NULL: its default
+     * profile, else copied at creation) */
+    bhl_mech_chassis chassis;
 } bhl_sim_init;
 
 /* defaults: the model's initial position, no payload, 1 ms, low idle */
@@ -118,6 +121,8 @@ const bhl_model *bhl_sim_model(const bhl_sim *s);
 /* its two halves (read-only use: statistics, state) */
 const bhl_circuit *bhl_sim_circuit(const bhl_sim *s);
 const bhl_mech *bhl_sim_mech(const bhl_sim *s);
+/* added for issue 12: the drivetrain's handle on the chassis (bhl_mech_set_axle_torques) */
+bhl_mech *bhl_sim_mech_chassis(bhl_sim *s);
 /* the exchange step, s */
 double bhl_sim_step_size(const bhl_sim *s);
 

@@ -24,6 +24,7 @@
 #include "bhl/mech.h"
 
 #include "bhl/bhl.h"
+#include "bhl/chassis.h"
 #include "bhl/hydraulics.h"
 
 #include <ode/ode.h>
@@ -92,6 +93,21 @@
  * contact bits (1), each cylinder's rate at
  * the start of the previous (sub)step (2) and that (sub)step's length (1) */
 #define MECH_STATE_LOADS(nj) (4 * (nj) + 18)
+
+/* the chassis on tyres (issue 12; numerical settings, not machine parameters) */
+/* the chassis and its two wheels: ODE bodies after the linkage's */
+#define MECH_CHASSIS_BODIES 3
+/* rolling resistance is a moment rho r N sign(omega), smoothed over rolling speeds of this
+ * (a wheel at rest carries none), m/s */
+#define MECH_ROLL_SPEED 0.01
+/* a tyre whose normal force is below this is off the ground, N */
+#define MECH_AIRBORNE_LOAD 1.0
+/* largest drive or brake torque accepted, N m */
+#define MECH_TORQUE_LIMIT 1e9
+/* tail of the state of a chassis on tyres: per axle the drive and brake torques, the
+ * airborne flag, lift-off count, first lift-off time, current and longest flight, load,
+ * traction, slip and deflection (11 x 2), and the chassis x at creation (1) */
+#define MECH_TYRE_TAIL 23
 
 /* ---------------------------------------------------------------- ODE, process-wide */
 
@@ -164,6 +180,19 @@ typedef struct mech_cyl {
 
 struct bhl_mech {
     const bhl_model *m;
+    /* issue 12: the chassis on tyres (tyres 0: welded to the world, nothing below is used) */
+    int tyres;
+    bhl_ground_def ground;
+    int chassis_body;        /* index of the chassis in body[] (nb); the wheels follow it */
+    dJointID hinge[2];       /* (wheel, chassis), axis -z: + spins the wheel forward */
+    dJointGroupID contacts;  /* the tyre contacts of one (sub)step */
+    dJointFeedback fb_tyre[2];
+    int tyre_on[2];          /* the (sub)step had a contact on the axle */
+    double tyre_n[2][2];     /* its normal, ground -> wheel */
+    double tyre_slip[2], tyre_defl[2];
+    double wheel_local[2][3]; /* wheel centres in the chassis' ODE frame, m */
+    double drive[2], brake[2]; /* N m at the axle */
+    double x_start;           /* chassis COG x at creation, m */
     bhl_mech_opts opts;
     double h;       /* s */
     double payload; /* kg */
@@ -172,12 +201,13 @@ struct bhl_mech {
     int broken;   /* an ODE error unwound a call: the world is unusable */
     double steps; /* steps taken (exact in a double up to 2^53) */
     dWorldID world;
-    dBodyID body[BHL_MAX_BODIES];
+    dBodyID body[BHL_MAX_BODIES + MECH_CHASSIS_BODIES];
     double cog_local[BHL_MAX_BODIES][3]; /* model COG in the ODE body frame, m */
     double mass[BHL_MAX_BODIES];         /* ODE body mass (bucket with payload), kg */
     double inertia[BHL_MAX_BODIES][9];   /* about the ODE body origin, body frame, kg m^2 */
     double angle0[BHL_MAX_BODIES];       /* body angle at creation, rad */
-    double q_in[BHL_MAX_BODIES][4];      /* quaternion last handed to dBodySetQuaternion */
+    double q_in[BHL_MAX_BODIES + MECH_CHASSIS_BODIES][4]; /* last handed to dBodySetQuaternion */
+    int nbs;                             /* ODE bodies: nb, + 3 on tyres */
     dJointID joint[BHL_MAX_JOINTS];      /* slider per prismatic joint (NULL for revolutes) */
     dJointFeedback fb[BHL_MAX_JOINTS];
     dJointID pin_row[BHL_MAX_JOINTS][2]; /* a revolute's two distance rows (x, y at creation) */
@@ -535,7 +565,134 @@ typedef struct build_ctx {
     int ok;
     char *err;
     size_t errlen;
+    double theta, t[2]; /* chassis on tyres: linkage frame -> world */
 } build_ctx;
+
+static void to_local(bhl_mech *mc, int i, const double w[3], double local[3]);
+
+/* a body with the planar mass properties m, Izz (the out-of-plane moments only need to be
+ * positive: nothing acts out of the plane) at world (x, y), rotated by angle about z */
+static dBodyID planar_body(bhl_mech *mc, int i, double mass, double izz, double x, double y,
+                           double angle)
+{
+    dBodyID b = dBodyCreate(mc->world);
+    mc->body[i] = b;
+    dMass dm;
+    dMassSetParameters(&dm, mass, 0, 0, 0, izz, izz, izz, 0, 0, 0);
+    dBodySetMass(b, &dm);
+    double half = 0.5 * angle;
+    mc->q_in[i][0] = cos(half), mc->q_in[i][1] = 0, mc->q_in[i][2] = 0, mc->q_in[i][3] = sin(half);
+    dBodySetQuaternion(b, mc->q_in[i]);
+    dBodySetPosition(b, x, y, 0);
+    dBodySetLinearVel(b, 0, 0, 0);
+    dBodySetAngularVel(b, 0, 0, 0);
+    return b;
+}
+
+/* the chassis at its COG and each axle's wheels (one body, spinning on a hinge), carried by
+ * the resting pose (theta, t) from the linkage frame to the world */
+static void build_chassis(bhl_mech *mc, double theta, const double t[2])
+{
+    const bhl_chassis_def *c = &mc->m->chassis;
+    double cs = cos(theta), sn = sin(theta);
+    int ic = mc->chassis_body;
+    dBodyID cb = planar_body(mc, ic, c->mass, c->pitch_inertia,
+                             cs * c->cog[0] - sn * c->cog[1] + t[0],
+                             sn * c->cog[0] + cs * c->cog[1] + t[1], theta);
+    mc->x_start = dBodyGetPosition(cb)[0];
+    mc->contacts = dJointGroupCreate(0);
+    for (int k = 0; k < 2; k++) {
+        const bhl_axle_def *a = &c->axle[k];
+        double wx = cs * a->pos[0] - sn * a->pos[1] + t[0];
+        double wy = sn * a->pos[0] + cs * a->pos[1] + t[1];
+        dBodyID wb = planar_body(mc, ic + 1 + k, a->n_wheels * a->wheel_mass,
+                                 a->n_wheels * a->wheel_inertia, wx, wy, theta);
+        double w[3] = {wx, wy, 0};
+        to_local(mc, ic, w, mc->wheel_local[k]);
+        mc->hinge[k] = dJointCreateHinge(mc->world, 0);
+        dJointAttach(mc->hinge[k], wb, cb);
+        dJointSetHingeAnchor(mc->hinge[k], wx, wy, 0);
+        dJointSetHingeAxis(mc->hinge[k], 0, 0, -1);
+        dJointSetHingeParam(mc->hinge[k], dParamVel, 0);
+        dJointSetHingeParam(mc->hinge[k], dParamFMax, 0);
+    }
+}
+
+/* the tyres of one (sub)step of hs: each axle's contact with the ground profile (a soft
+ * contact whose ERP/CFM make the radial spring-damper, the slip law as force-dependent slip),
+ * rolling resistance, drive torque and brake */
+static void tyres_before(bhl_mech *mc, double hs)
+{
+    const bhl_chassis_def *c = &mc->m->chassis;
+    for (int k = 0; k < 2; k++) {
+        const bhl_axle_def *a = &c->axle[k];
+        dBodyID wb = mc->body[mc->chassis_body + 1 + k];
+        const dReal *p = dBodyGetPosition(wb), *v = dBodyGetLinearVel(wb);
+        const dReal *om = dBodyGetAngularVel(wb);
+        double q[2], n[2];
+        double d = bhl_ground_closest(&mc->ground, p[0], p[1], q, n);
+        double defl = a->radius - d;
+        /* drive between wheels and chassis; the brake a motor holding their relative spin */
+        if (mc->drive[k] != 0) dJointAddHingeTorque(mc->hinge[k], mc->drive[k]);
+        dJointSetHingeParam(mc->hinge[k], dParamFMax, mc->brake[k]);
+        mc->tyre_on[k] = defl > 0;
+        mc->tyre_defl[k] = defl > 0 ? defl : 0;
+        mc->tyre_n[k][0] = n[0], mc->tyre_n[k][1] = n[1];
+        if (!(defl > 0)) {
+            mc->tyre_slip[k] = 0;
+            continue;
+        }
+        double K = a->n_wheels * a->stiffness, D = a->n_wheels * a->damping;
+        double t[2] = {n[1], -n[0]}; /* forward along the ground */
+        double r = a->radius - defl / 3; /* rolling radius (Fiala: loaded + 2/3 of the deflection) */
+        double vt = v[0] * t[0] + v[1] * t[1], vn = v[0] * n[0] + v[1] * n[1];
+        double wr = -om[2] * r;    /* the tread's forward speed relative to the centre */
+        double vs = vt - wr;       /* sliding speed of the contact point */
+        double vref = fmax(fabs(vt), fabs(wr));
+        double load = K * defl - D * vn;
+        if (load < 0) load = 0;
+        /* slip law F = mu N (1 - exp(-|s| / s0)), s = (omega r - v) / max(|omega r|, |v|): as a
+         * force-dependent slip its secant at the step's slip (ODE solves the force implicitly;
+         * at rest the contact sticks, bounded by mu N) */
+        double slip = vref > 0 ? -vs / vref : 0, fds = 0;
+        if (vref > 0 && load > 0) {
+            double x = fabs(slip) / a->slip_shape;
+            double sec = x > 1e-6 ? -expm1(-x) / x : 1 - 0.5 * x; /* (1 - e^-x) / x */
+            fds = vref * a->slip_shape / (a->mu * load * sec);
+        }
+        mc->tyre_slip[k] = slip;
+        dContact ct;
+        memset(&ct, 0, sizeof ct);
+        ct.surface.mode = dContactSoftERP | dContactSoftCFM | dContactApprox1 | dContactFDir1 |
+                          dContactSlip1 | dContactMu2;
+        ct.surface.mu = a->mu;
+        ct.surface.mu2 = 0;
+        ct.surface.slip1 = fds;
+        ct.surface.soft_erp = hs * K / (hs * K + D);
+        ct.surface.soft_cfm = 1.0 / (hs * K + D);
+        ct.geom.pos[0] = p[0] - n[0] * r;
+        ct.geom.pos[1] = p[1] - n[1] * r;
+        ct.geom.normal[0] = n[0];
+        ct.geom.normal[1] = n[1];
+        ct.geom.depth = defl;
+        ct.fdir1[0] = t[0];
+        ct.fdir1[1] = t[1];
+        dJointID j = dJointCreateContact(mc->world, mc->contacts, &ct);
+        dJointAttach(j, wb, 0);
+        dJointSetFeedback(j, &mc->fb_tyre[k]);
+        /* rolling resistance: rho r N against the wheel's rolling, smoothed at rest */
+        double mrr = a->rolling_resistance * r * load * tanh(-om[2] * r / MECH_ROLL_SPEED);
+        dBodyAddTorque(wb, 0, 0, mrr);
+    }
+}
+
+/* after the (sub)step: the contacts' forces are in fb_tyre; the contacts go */
+static void tyres_after(bhl_mech *mc)
+{
+    dJointGroupEmpty(mc->contacts);
+    for (int k = 0; k < 2; k++)
+        if (!mc->tyre_on[k]) memset(&mc->fb_tyre[k], 0, sizeof mc->fb_tyre[k]);
+}
 
 /* bodies: mass properties at the COG (the bucket's combined with the payload) */
 static void build_bodies(bhl_mech *mc, const bhl_pose *pose)
@@ -666,6 +823,7 @@ static void build(void *arg)
     dWorldSetGravity(mc->world, 0, -mc->gravity, 0);
     dWorldSetAutoDisableFlag(mc->world, 0);
     build_bodies(mc, bc->pose);
+    if (mc->tyres) build_chassis(mc, bc->theta, bc->t);
 
     /* revolutes: two distance rows each, from the pin on ODE node 0 to the points 1 m from the
      * pin along x and y on node 1 (fixed in node 1); a chassis joint is attached (body, world) */
@@ -676,7 +834,7 @@ static void build(void *arg)
         double w[3];
         pin_at(mc->m, bc->pose, j, a >= 0 ? a : b, w);
         dBodyID n0 = a >= 0 ? mc->body[a] : mc->body[b];
-        dBodyID n1 = a >= 0 && b >= 0 ? mc->body[b] : 0;
+        dBodyID n1 = a >= 0 && b >= 0 ? mc->body[b] : mc->tyres ? mc->body[mc->chassis_body] : 0;
         mc->reversed[j] = a < 0;
         for (int k = 0; k < 2; k++) {
             dJointID r = dJointCreateDBall(mc->world, 0);
@@ -702,14 +860,15 @@ static void build(void *arg)
 
 int bhl_mech_state_size(const bhl_mech *mc)
 {
-    return MECH_STATE_HEAD + MECH_BODY_STATE * mc->nb + MECH_STATE_LOADS(mc->nj);
+    return MECH_STATE_HEAD + MECH_BODY_STATE * mc->nbs + (mc->tyres ? MECH_TYRE_TAIL : 0) +
+           MECH_STATE_LOADS(mc->nj);
 }
 
 void bhl_mech_get_state(const bhl_mech *mc, double *s)
 {
     s[0] = mc->steps;
     double *p = s + MECH_STATE_HEAD;
-    for (int i = 0; i < mc->nb; i++, p += MECH_BODY_STATE) {
+    for (int i = 0; i < mc->nbs; i++, p += MECH_BODY_STATE) {
         const dReal *x = dBodyGetPosition(mc->body[i]);
         const dReal *v = dBodyGetLinearVel(mc->body[i]);
         const dReal *w = dBodyGetAngularVel(mc->body[i]);
@@ -717,6 +876,17 @@ void bhl_mech_get_state(const bhl_mech *mc, double *s)
         memcpy(p + 3, mc->q_in[i], 4 * sizeof *p);
         memcpy(p + 7, v, 3 * sizeof *p);
         memcpy(p + 10, w, 3 * sizeof *p);
+    }
+    if (mc->tyres) {
+        const bhl_chassis_out *ch = &mc->out.chassis;
+        for (int k = 0; k < 2; k++) {
+            *p++ = mc->drive[k], *p++ = mc->brake[k];
+            *p++ = ch->airborne[k], *p++ = ch->liftoffs[k], *p++ = ch->first_liftoff[k];
+            *p++ = ch->airborne_time[k], *p++ = ch->longest_airborne[k];
+            *p++ = ch->load[k], *p++ = ch->traction[k], *p++ = ch->slip[k];
+            *p++ = ch->deflection[k];
+        }
+        *p++ = mc->x_start;
     }
     /* the last step's loads, so that the outputs restore too */
     for (int j = 0; j < mc->nj; j++) *p++ = mc->out.pin[j][0], *p++ = mc->out.pin[j][1];
@@ -741,12 +911,24 @@ static void put_state(bhl_mech *mc, const double *s)
 {
     mc->steps = s[0];
     const double *p = s + MECH_STATE_HEAD;
-    for (int i = 0; i < mc->nb; i++, p += MECH_BODY_STATE) {
+    for (int i = 0; i < mc->nbs; i++, p += MECH_BODY_STATE) {
         dBodySetPosition(mc->body[i], p[0], p[1], p[2]);
         memcpy(mc->q_in[i], p + 3, 4 * sizeof *p);
         dBodySetQuaternion(mc->body[i], mc->q_in[i]);
         dBodySetLinearVel(mc->body[i], p[7], p[8], p[9]);
         dBodySetAngularVel(mc->body[i], p[10], p[11], p[12]);
+    }
+    if (mc->tyres) {
+        bhl_chassis_out *ch = &mc->out.chassis;
+        for (int k = 0; k < 2; k++) {
+            mc->drive[k] = *p++, mc->brake[k] = *p++;
+            ch->airborne[k] = (int)*p++, ch->liftoffs[k] = (int)*p++;
+            ch->first_liftoff[k] = *p++;
+            ch->airborne_time[k] = *p++, ch->longest_airborne[k] = *p++;
+            ch->load[k] = *p++, ch->traction[k] = *p++, ch->slip[k] = *p++;
+            ch->deflection[k] = *p++;
+        }
+        mc->x_start = *p++;
     }
     for (int j = 0; j < mc->nj; j++) mc->out.pin[j][0] = *p++, mc->out.pin[j][1] = *p++;
     for (int j = 0; j < mc->nj; j++) mc->out.pin_peak[j][0] = *p++, mc->out.pin_peak[j][1] = *p++;
@@ -772,7 +954,7 @@ int bhl_mech_set_state(bhl_mech *mc, const double *s)
     /* a restored pose or speed beyond 1e4 (m, m/s, rad/s) is no machine's, and a quaternion far
      * from unit length no rotation's: from such states (1.7e29 m is still below MECH_DIVERGED)
      * ODE's next step overflows and fails its own assertion, which no status reports */
-    for (int i = 0; i < mc->nb; i++) {
+    for (int i = 0; i < mc->nbs; i++) {
         const double *b = s + MECH_STATE_HEAD + MECH_BODY_STATE * i, *q = b + 3;
         double qq = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
         if (!(qq > 0.5 && qq < 2)) return BHL_EINVAL;
@@ -787,6 +969,16 @@ int bhl_mech_set_state(bhl_mech *mc, const double *s)
     if (!(fabs(s[n - 3]) < MECH_DIVERGED && fabs(s[n - 2]) < MECH_DIVERGED)) return BHL_EINVAL;
     if (!(hl >= 0.5 * mc->h / MECH_MAX_SUBSTEPS && hl <= 2 * mc->h)) return BHL_EINVAL;
     if (!(s[n - 6] >= 0 && s[n - 5] >= 0)) return BHL_EINVAL; /* engaged times */
+    if (mc->tyres) {
+        /* the tyre tail: torques within their limits, brakes >= 0, whole counts */
+        const double *t = s + MECH_STATE_HEAD + MECH_BODY_STATE * mc->nbs;
+        for (int k = 0; k < 2; k++, t += 11) {
+            if (!(fabs(t[0]) <= MECH_TORQUE_LIMIT && t[1] >= 0 && t[1] <= MECH_TORQUE_LIMIT))
+                return BHL_EINVAL;
+            if (!(t[2] == 0 || t[2] == 1) || !(t[3] >= 0 && t[3] <= 1e9 && t[3] == floor(t[3])))
+                return BHL_EINVAL;
+        }
+    }
     if (mc->broken) return BHL_ESOLVER;
     put_state(mc, s);
     return BHL_OK;
@@ -851,6 +1043,21 @@ static void update_outputs(bhl_mech *mc)
         const dReal *x = dBodyGetPosition(mc->body[me->bucket_body]);
         o->bucket_cog[0] = x[0];
         o->bucket_cog[1] = x[1];
+    }
+    if (mc->tyres) {
+        dBodyID cb = mc->body[mc->chassis_body];
+        const dReal *R = dBodyGetRotation(cb), *x = dBodyGetPosition(cb);
+        const dReal *v = dBodyGetLinearVel(cb), *w = dBodyGetAngularVel(cb);
+        o->chassis.x = x[0], o->chassis.y = x[1];
+        o->chassis.pitch = atan2(R[4], R[0]);
+        o->chassis.vx = v[0], o->chassis.vy = v[1], o->chassis.pitch_rate = w[2];
+        o->chassis.travel = x[0] - mc->x_start;
+        for (int k = 0; k < 2; k++) {
+            const dReal *c = dBodyGetPosition(mc->body[mc->chassis_body + 1 + k]);
+            o->chassis.wheel_centre[k][0] = c[0];
+            o->chassis.wheel_centre[k][1] = c[1];
+            o->chassis.wheel_speed[k] = dJointGetHingeAngleRate(mc->hinge[k]);
+        }
     }
     double u[3], eye[3];
     o->x_lift = o->v_lift = o->x_bucket = o->v_bucket = 0;
@@ -1023,10 +1230,12 @@ static int substep(bhl_mech *mc, const bhl_mech_input *in, double hs)
                            eye[2]);
     }
     mc->h_last = hs;
+    if (mc->tyres) tyres_before(mc, hs);
     if (!dWorldStep(mc->world, hs)) return 0;
+    if (mc->tyres) tyres_after(mc);
     /* the quaternion as ODE left it, normalised once more through the public setter: the
      * checkpoint stores it and restoring repeats exactly this call */
-    for (int i = 0; i < mc->nb; i++) {
+    for (int i = 0; i < mc->nbs; i++) {
         memcpy(mc->q_in[i], dBodyGetQuaternion(mc->body[i]), sizeof mc->q_in[i]);
         dBodySetQuaternion(mc->body[i], mc->q_in[i]);
     }
@@ -1041,6 +1250,35 @@ static int substep(bhl_mech *mc, const bhl_mech_input *in, double hs)
     /* the step's loads are the (sub)steps' impulses over h */
     add_loads(mc, in, (const double(*)[3])axis, dx, hs / mc->h);
     return 1;
+}
+
+/* each axle's load, traction, slip, deflection after the step; its flights off the ground */
+static void tyre_record(bhl_mech *mc)
+{
+    bhl_chassis_out *ch = &mc->out.chassis;
+    double t = (mc->steps + 1) * mc->h; /* the end of this step */
+    for (int k = 0; k < 2; k++) {
+        const dJointFeedback *f = &mc->fb_tyre[k];
+        const double *n = mc->tyre_n[k];
+        ch->load[k] = f->f1[0] * n[0] + f->f1[1] * n[1];
+        ch->traction[k] = f->f1[0] * n[1] - f->f1[1] * n[0];
+        ch->slip[k] = mc->tyre_slip[k];
+        ch->deflection[k] = mc->tyre_defl[k];
+        int air = !(ch->load[k] > MECH_AIRBORNE_LOAD);
+        if (air && !ch->airborne[k]) {
+            ch->liftoffs[k]++;
+            if (ch->first_liftoff[k] < 0) ch->first_liftoff[k] = t - mc->h;
+            ch->airborne_time[k] = 0;
+        }
+        if (air) {
+            ch->airborne_time[k] += mc->h;
+            if (ch->airborne_time[k] > ch->longest_airborne[k])
+                ch->longest_airborne[k] = ch->airborne_time[k];
+        } else {
+            ch->airborne_time[k] = 0;
+        }
+        ch->airborne[k] = air;
+    }
 }
 
 /* the step: n sub-steps of h / n near an end stop (opts.contact_substeps), else one */
@@ -1063,12 +1301,13 @@ static void step_body(void *arg)
         double p = dJointGetSliderPosition(cy->slider);
         cy->contact_time = p <= cy->lo || p >= cy->hi ? cy->contact_time + mc->h : 0.0;
     }
+    if (mc->tyres && sc->ok) tyre_record(mc);
 }
 
 /* every body's position, velocities and quaternion finite and not diverged */
 static int state_sane(const bhl_mech *mc)
 {
-    for (int i = 0; i < mc->nb; i++) {
+    for (int i = 0; i < mc->nbs; i++) {
         dBodyID b = mc->body[i];
         if (!sane3(dBodyGetPosition(b)) || !sane3(dBodyGetLinearVel(b)) ||
             !sane3(dBodyGetAngularVel(b)) || !sane3(mc->q_in[i]) || !sane3(mc->q_in[i] + 1))
@@ -1113,6 +1352,8 @@ const bhl_mech_output *bhl_mech_out(const bhl_mech *mc)
 static void destroy_world(void *arg)
 {
     bhl_mech *mc = arg;
+    if (mc->contacts) dJointGroupDestroy(mc->contacts);
+    mc->contacts = NULL;
     if (mc->world) dWorldDestroy(mc->world);
     mc->world = NULL;
 }
@@ -1141,11 +1382,60 @@ typedef struct warm_ctx {
 static void warm_up(void *arg)
 {
     warm_ctx *wc = arg;
+    /* on tyres with the contacts, so that their rows and the group's memory are sized too */
+    if (wc->mc->tyres) tyres_before(wc->mc, wc->mc->h);
     wc->ok = dWorldStep(wc->mc->world, wc->mc->h) != 0;
+    if (wc->mc->tyres) tyres_after(wc->mc);
 }
 
 bhl_mech *bhl_mech_create(const bhl_model *m, double lift_ext, double bucket_ext, double payload_kg,
                           double h, const bhl_mech_opts *opts, char *err, size_t errlen)
+{
+    return bhl_mech_create_chassis(m, lift_ext, bucket_ext, payload_kg, h, opts, NULL, err,
+                                   errlen);
+}
+
+/* the chassis of a run: on tyres, its ground and resting pose (poses carried to the world) */
+static int setup_chassis(bhl_mech *mc, const bhl_mech_chassis *ch, bhl_pose *pose,
+                         double payload, build_ctx *bc, char *err, size_t errlen)
+{
+    const bhl_model *m = mc->m;
+    int mode = ch && ch->mode >= 0 ? ch->mode : m->chassis.present ? (int)m->chassis.mode : 0;
+    if (mode != BHL_CHASSIS_FIXED && mode != BHL_CHASSIS_TYRES) {
+        snprintf(err, errlen, "mechanism: unknown chassis mode %d", mode);
+        return -1;
+    }
+    if (mode == BHL_CHASSIS_FIXED) return 0;
+    if (!m->chassis.present) {
+        snprintf(err, errlen, "mechanism: a chassis on tyres needs the machine's \"chassis\" block");
+        return -1;
+    }
+    mc->ground = ch && ch->ground ? *ch->ground : m->chassis.ground;
+    if (mc->ground.n < 2 || mc->ground.n > BHL_MAX_GROUND) {
+        snprintf(err, errlen, "mechanism: the ground profile needs 2 to %d points", BHL_MAX_GROUND);
+        return -1;
+    }
+    mc->tyres = 1;
+    mc->chassis_body = mc->nb;
+    mc->nbs = mc->nb + MECH_CHASSIS_BODIES;
+    mc->out.chassis.on_tyres = 1;
+    for (int k = 0; k < 2; k++) mc->out.chassis.first_liftoff[k] = -1;
+    bhl_axle_loads loads;
+    bhl_chassis_static_loads(m, pose, payload, &loads);
+    bhl_chassis_rest_pose(m, &mc->ground, &loads, &bc->theta, bc->t);
+    double cs = cos(bc->theta), sn = sin(bc->theta);
+    for (int i = 0; i < mc->nb; i++) {
+        double x = pose[i].x, y = pose[i].y;
+        pose[i].x = cs * x - sn * y + bc->t[0];
+        pose[i].y = sn * x + cs * y + bc->t[1];
+        pose[i].angle += bc->theta;
+    }
+    return 0;
+}
+
+bhl_mech *bhl_mech_create_chassis(const bhl_model *m, double lift_ext, double bucket_ext,
+                                  double payload_kg, double h, const bhl_mech_opts *opts,
+                                  const bhl_mech_chassis *chassis, char *err, size_t errlen)
 {
     char scratch[BHL_ERRLEN];
     if (!err || errlen == 0) err = scratch, errlen = sizeof scratch;
@@ -1173,7 +1463,14 @@ bhl_mech *bhl_mech_create(const bhl_model *m, double lift_ext, double bucket_ext
     mc->payload = payload_kg;
     mc->gravity = o.gravity ? m->mech.gravity : 0;
     mc->nb = m->mech.n_bodies;
+    mc->nbs = mc->nb;
     mc->nj = m->mech.n_joints;
+    build_ctx bc = {mc, pose, lift_ext, bucket_ext, 0, err, errlen, 0, {0, 0}};
+    if (setup_chassis(mc, chassis, pose, payload_kg, &bc, err, errlen)) {
+        free(mc);
+        ode_release();
+        return NULL;
+    }
     int n = bhl_mech_state_size(mc);
     mc->prev = calloc((size_t)n, sizeof *mc->prev);
     mc->init = calloc((size_t)n, sizeof *mc->init);
@@ -1184,7 +1481,6 @@ bhl_mech *bhl_mech_create(const bhl_model *m, double lift_ext, double bucket_ext
     }
 
     /* build the world, size ODE's memory with one step, return to the initial state */
-    build_ctx bc = {mc, pose, lift_ext, bucket_ext, 0, err, errlen};
     ode_last[0] = 0;
     if (guarded(build, &bc)) {
         snprintf(err, errlen, "mechanism: ODE failed building the world: %s", ode_last);
@@ -1209,4 +1505,38 @@ bhl_mech *bhl_mech_create(const bhl_model *m, double lift_ext, double bucket_ext
     }
     put_state(mc, mc->init);
     return mc;
+}
+
+/* ---------------------------------------------------------------- the chassis' interface */
+
+int bhl_mech_set_axle_torques(bhl_mech *mc, double t_front, double t_rear, double b_front,
+                              double b_rear)
+{
+    if (!mc->tyres) return BHL_EINVAL;
+    double t[2] = {t_front, t_rear}, b[2] = {b_front, b_rear};
+    for (int k = 0; k < 2; k++)
+        if (!(fabs(t[k]) <= MECH_TORQUE_LIMIT && b[k] >= 0 && b[k] <= MECH_TORQUE_LIMIT))
+            return BHL_EINVAL;
+    for (int k = 0; k < 2; k++) mc->drive[k] = t[k], mc->brake[k] = b[k];
+    return BHL_OK;
+}
+
+int bhl_mech_set_travel_speed(bhl_mech *mc, double v)
+{
+    if (!mc->tyres || !(fabs(v) <= 100)) return BHL_EINVAL;
+    const dReal *R = dBodyGetRotation(mc->body[mc->chassis_body]);
+    double ex = R[0], ey = R[4]; /* the chassis' x axis */
+    for (int i = 0; i < mc->nbs; i++) {
+        dBodySetLinearVel(mc->body[i], v * ex, v * ey, 0);
+        dBodySetAngularVel(mc->body[i], 0, 0, 0);
+    }
+    for (int k = 0; k < 2; k++) {
+        const bhl_axle_def *a = &mc->m->chassis.axle[k];
+        const dReal *p = dBodyGetPosition(mc->body[mc->chassis_body + 1 + k]);
+        double q[2], n[2], d = bhl_ground_closest(&mc->ground, p[0], p[1], q, n);
+        double r = d < a->radius ? a->radius - (a->radius - d) / 3 : a->radius;
+        dBodySetAngularVel(mc->body[mc->chassis_body + 1 + k], 0, 0, -v / r);
+    }
+    update_outputs(mc);
+    return BHL_OK;
 }

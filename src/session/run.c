@@ -77,12 +77,21 @@ int bhl_run(const bhl_scenario *sc, const bhl_model *m, const bhl_run_opts *opts
     init.engine_speed = sc->engine_speed;
     if (sc->has_solver) init.solver = sc->solver;
     if (sc->contact_substeps >= 0) init.mech.contact_substeps = sc->contact_substeps;
+    init.chassis.mode = sc->chassis_mode;
+    init.chassis.ground = sc->has_ground ? &sc->ground : NULL;
     bhl_sim *sim = bhl_sim_create(m, &init, err, errlen);
     if (!sim) {
         /* the scenario's initial condition on this machine: name the file */
         char why[512];
         snprintf(why, sizeof why, "%s", err);
         snprintf(err, errlen, "%s: initial: %s", sc->path, why);
+        return BHL_EINVAL;
+    }
+    if (sc->travel_speed != 0 &&
+        bhl_mech_set_travel_speed(bhl_sim_mech_chassis(sim), sc->travel_speed) != BHL_OK) {
+        snprintf(err, errlen, "%s: initial.travel_speed_kmh: needs the chassis on tyres "
+                 "(\"chassis\": \"tyres\")", sc->path);
+        bhl_sim_destroy(sim);
         return BHL_EINVAL;
     }
     double h = init.step;

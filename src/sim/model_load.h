@@ -13,4 +13,10 @@ void bhl_model_load_render(bhl_jobj *o, bhl_model *m);
 /* the "operator" block: lever mapping (model_operator.c) */
 void bhl_model_load_operator(bhl_jobj *o, bhl_model *m);
 
+/* the "chassis" block: chassis mode, mass properties, tyres, ground (model_chassis.c); after
+ * the mechanism (its masses are checked against the linkage's) */
+void bhl_model_load_chassis(bhl_jobj *o, bhl_model *m);
+/* a ground profile from x0 y0 x1 y1 ... (SI); -1 with the reason */
+int bhl_ground_from_flat(const double *v, int n, bhl_ground_def *g, char *why, size_t whylen);
+
 #endif

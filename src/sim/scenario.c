@@ -1,5 +1,6 @@
 /* scenario.c: loading and validating scenario files and recorded-input CSVs */
 #include "bhl/scenario.h"
+#include "sim/model_load.h"
 
 #include "bhl/units.h"
 #include "common/csv.h"
@@ -258,6 +259,32 @@ static void load_solver(bhl_jobj *root, bhl_scenario *s)
     bhl_jobj_end(&o);
 }
 
+/* "chassis" and "ground_profile_mm" (issue 12) */
+static void load_chassis(bhl_jobj *root, bhl_scenario *s)
+{
+    s->chassis_mode = -1;
+    if (bhl_jobj_has(root, "chassis")) {
+        char mode[32] = "";
+        if (!bhl_jobj_str(root, "chassis", mode, sizeof mode)) {
+            if (!strcmp(mode, "fixed")) s->chassis_mode = BHL_CHASSIS_FIXED;
+            else if (!strcmp(mode, "tyres")) s->chassis_mode = BHL_CHASSIS_TYRES;
+            else bhl_jobj_fail(root, "chassis", "must be \"fixed\" or \"tyres\" (is \"%s\")", mode);
+        }
+    }
+    if (bhl_jobj_has(root, "ground_profile_mm")) {
+        double v[2 * BHL_MAX_GROUND];
+        int n = 0;
+        if (!bhl_jobj_vec(root, "ground_profile_mm", BHL_RANGE(-1e7, 1e7), 4, 2 * BHL_MAX_GROUND, v,
+                          &n)) {
+            for (int i = 0; i < n; i++) v[i] *= BHL_M_PER_MM;
+            char why[128];
+            if (bhl_ground_from_flat(v, n, &s->ground, why, sizeof why))
+                bhl_jobj_fail(root, "ground_profile_mm", "%s", why);
+            else s->has_ground = 1;
+        }
+    }
+}
+
 long bhl_scenario_steps(double duration, double step)
 {
     if (!(duration > 0) || !(step > 0)) return -1;
@@ -300,6 +327,9 @@ bhl_scenario *bhl_scenario_load(const char *path, char *err, size_t errlen)
             bhl_jobj_num(&sub, "lift_extension_mm", BHL_RANGE(-100, 10000), &s->lift_ext);
             bhl_jobj_num(&sub, "bucket_extension_mm", BHL_RANGE(-100, 10000), &s->bucket_ext);
             bhl_jobj_num_opt(&sub, "engine_speed_rpm", BHL_RANGE(0, 5000), &rpm);
+            double kmh = 0;
+            bhl_jobj_num_opt(&sub, "travel_speed_kmh", BHL_RANGE(-60, 60), &kmh);
+            s->travel_speed = kmh / 3.6;
             s->lift_ext *= BHL_M_PER_MM;
             s->bucket_ext *= BHL_M_PER_MM;
             s->engine_speed = rpm * BHL_RADS_PER_RPM;
@@ -327,6 +357,7 @@ bhl_scenario *bhl_scenario_load(const char *path, char *err, size_t errlen)
         }
         load_solver(&root, s);
         load_render(&root, &s->render);
+        load_chassis(&root, s);
         bhl_jobj_end(&root);
     }
     int bad = bhl_jreader_failed(r);

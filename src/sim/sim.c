@@ -40,6 +40,8 @@ bhl_sim_init bhl_sim_default_init(const bhl_model *m)
     /* end-stop contacts resolved in sub-steps: an impact's peak pin load and the pressure
      * transient it starts then converge with the exchange step (docs/mechanism-ode.md) */
     i.mech.contact_substeps = 16;
+    i.chassis.mode = -1;
+    i.chassis.ground = NULL;
     return i;
 }
 
@@ -105,8 +107,9 @@ bhl_sim *bhl_sim_create(const bhl_model *m, const bhl_sim_init *init, char *err,
         free(s);
         return NULL;
     }
-    s->mech = bhl_mech_create(m, in->lift_ext, in->bucket_ext, in->payload_kg, in->step, &in->mech,
-                              err, errlen);
+    s->mech = bhl_mech_create_chassis(m, in->lift_ext, in->bucket_ext, in->payload_kg, in->step,
+                                      &in->mech, &in->chassis, err, errlen);
+    s->init.chassis.ground = NULL; /* copied by the mechanism: not kept */
     if (!s->mech) {
         bhl_circuit_destroy(s->c);
         free(s);
@@ -311,6 +314,11 @@ const bhl_circuit *bhl_sim_circuit(const bhl_sim *s)
 }
 
 const bhl_mech *bhl_sim_mech(const bhl_sim *s)
+{
+    return s->mech;
+}
+
+bhl_mech *bhl_sim_mech_chassis(bhl_sim *s)
 {
     return s->mech;
 }

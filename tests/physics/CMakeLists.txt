@@ -15,3 +15,6 @@ add_test(NAME meshgen_reproducible
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/meshgen_work -P
                  ${CMAKE_CURRENT_SOURCE_DIR}/meshgen_reproducible.cmake)
 set_tests_properties(meshgen_reproducible PROPERTIES LABELS physics)
+# the chassis on its tyres (issue 12): axle loads, deflection, natural frequencies, coast-down,
+# slope hold against hand calculations
+bhl_test(test_chassis SOURCES test_chassis.c LABELS physics chassis)

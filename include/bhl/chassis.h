@@ -1,0 +1,44 @@
+/* chassis.h: the chassis on its tyres without ODE (issue 12): the ground profile, the static
+ * axle loads by moment balance, the static tipping load and the chassis' resting pose.
+ * The ODE chassis itself is part of the mechanism (mech.h, bhl_mech_create_chassis).
+ *
+ * Frames: the linkage (thesis) frame, x forward (towards the bucket), y up; with the chassis
+ * level on level ground.  Axle 0 is the front, 1 the rear. */
+#ifndef BHL_CHASSIS_H
+#define BHL_CHASSIS_H
+
+#include "bhl/kin.h"
+#include "bhl/model.h"
+
+/* ground height at x (level beyond the profile's ends; at a vertical step the higher side), m */
+double bhl_ground_height(const bhl_ground_def *g, double x);
+
+/* the point of the profile closest to (px, py): its distance (m, >= 0), the point c and the
+ * unit normal n from the ground towards (px, py) (straight up when the point lies on it) */
+double bhl_ground_closest(const bhl_ground_def *g, double px, double py, double c[2],
+                          double n[2]);
+
+/* the machine's static equilibrium on level ground, chassis level, linkage at `poses` with
+ * `payload` kg in the bucket: total mass, COG and the axle reactions from the moment balance
+ * about the tyre contacts under the wheel centres */
+typedef struct bhl_axle_loads {
+    double mass;      /* machine + payload, kg */
+    double cog[2];    /* its COG, linkage frame, m */
+    double load[2];   /* normal reaction on each axle's tyres, N (negative: that axle would lift) */
+    double payload_x; /* x of the payload's COG (the bucket's, without payload), m */
+} bhl_axle_loads;
+int bhl_chassis_static_loads(const bhl_model *m, const bhl_pose *poses, double payload,
+                             bhl_axle_loads *out);
+
+/* the static tipping load at `poses` (ISO 14397-1 3.1.2: the mass in the bucket that brings the
+ * rear axle's reaction to zero, by moments about the front axle's contact, chassis level), kg;
+ * -1 when the bucket's payload centre is not ahead of the front axle (no tipping) */
+double bhl_chassis_tipping_load(const bhl_model *m, const bhl_pose *poses);
+
+/* the chassis' resting pose on `ground`: the rotation theta (rad) and the offset t (m) that
+ * carry the linkage frame to the world so that each axle's wheel centre sits its static
+ * deflection (load / stiffness) deep on the profile below it */
+void bhl_chassis_rest_pose(const bhl_model *m, const bhl_ground_def *ground,
+                           const bhl_axle_loads *loads, double *theta, double t[2]);
+
+#endif
