@@ -35,6 +35,19 @@ int bhl_chassis_static_loads(const bhl_model *m, const bhl_pose *poses, double p
  * -1 when the bucket's payload centre is not ahead of the front axle (no tipping) */
 double bhl_chassis_tipping_load(const bhl_model *m, const bhl_pose *poses);
 
+/* the tipping figures at one loader position (lift and bucket extensions, m): the tipping load
+ * (bhl_chassis_tipping_load), the reach (the payload centre's x ahead of the front axle, m) and
+ * the hydraulic lift capacity (the payload the lift cylinder holds at head pressure p_head, Pa,
+ * by the linkage's statics, kg; -1 when the cylinder pulls).  0, or -1 with a reason */
+typedef struct bhl_tipping {
+    double lift_ext, bucket_ext; /* m */
+    double reach;                /* m */
+    double tipping_load;         /* kg (-1: none) */
+    double hydraulic_capacity;   /* kg */
+} bhl_tipping;
+int bhl_chassis_tipping(const bhl_model *m, double lift_ext, double bucket_ext, double p_head,
+                        bhl_tipping *out, char *err, size_t errlen);
+
 /* the chassis' resting pose on `ground`: the rotation theta (rad) and the offset t (m) that
  * carry the linkage frame to the world so that each axle's wheel centre sits its static
  * deflection (load / stiffness) deep on the profile below it */

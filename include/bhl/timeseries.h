@@ -67,6 +67,38 @@
     X(FX, "_Fx_kN", BHL_UNIT_KN, 4, mo->pin[j][0])                                                 \
     X(FY, "_Fy_kN", BHL_UNIT_KN, 4, mo->pin[j][1])
 
+/* added for issue 12: the columns of a run with the chassis on tyres, after the pins' (a run on
+ * a fixed chassis has none: its file is the same as before).  VALUE of mo */
+#define BHL_TS_CHASSIS_COLUMNS(X)                                                                  \
+    X(CHASSIS_X, "chassis_x_mm", BHL_UNIT_MM, 3, mo->chassis.x)                                    \
+    X(CHASSIS_Y, "chassis_y_mm", BHL_UNIT_MM, 3, mo->chassis.y)                                    \
+    X(CHASSIS_PITCH, "chassis_pitch_deg", BHL_UNIT_DEG, 4, mo->chassis.pitch)                      \
+    X(TRAVEL_SPEED, "travel_speed_m_per_s", BHL_UNIT_SI, 4, mo->chassis.vx)                        \
+    X(TRAVEL, "travel_mm", BHL_UNIT_MM, 3, mo->chassis.travel)                                     \
+    X(FRONT_LOAD, "front_axle_load_kN", BHL_UNIT_KN, 4, mo->chassis.load[0])                       \
+    X(REAR_LOAD, "rear_axle_load_kN", BHL_UNIT_KN, 4, mo->chassis.load[1])                         \
+    X(FRONT_TRACTION, "front_traction_kN", BHL_UNIT_KN, 4, mo->chassis.traction[0])                \
+    X(REAR_TRACTION, "rear_traction_kN", BHL_UNIT_KN, 4, mo->chassis.traction[1])                  \
+    X(FRONT_SLIP, "front_slip", BHL_UNIT_SI, 5, mo->chassis.slip[0])                               \
+    X(REAR_SLIP, "rear_slip", BHL_UNIT_SI, 5, mo->chassis.slip[1])                                 \
+    X(FRONT_WHEEL_SPEED, "front_wheel_speed_rad_per_s", BHL_UNIT_SI, 4, mo->chassis.wheel_speed[0])\
+    X(REAR_WHEEL_SPEED, "rear_wheel_speed_rad_per_s", BHL_UNIT_SI, 4, mo->chassis.wheel_speed[1])  \
+    X(FRONT_DEFLECTION, "front_tyre_deflection_mm", BHL_UNIT_MM, 3, mo->chassis.deflection[0])     \
+    X(REAR_DEFLECTION, "rear_tyre_deflection_mm", BHL_UNIT_MM, 3, mo->chassis.deflection[1])
+enum {
+#define BHL_TS_CH_ENUM_(id, name, unit, dec, value) BHL_TS_##id,
+    BHL_TS_CHASSIS_COLUMNS(BHL_TS_CH_ENUM_)
+#undef BHL_TS_CH_ENUM_
+        BHL_TS_CHASSIS_N
+};
+/* a run on tyres: the header line with the chassis columns after the model's; their
+ * printed-unit values of mo into row[0 .. BHL_TS_CHASSIS_N - 1] (a row's tail, after the
+ * model's bhl_csv_count values); a row of both (readers take the columns they ask for by name,
+ * so a file on tyres reads as any other) */
+int bhl_csv_header_tyres(FILE *f, const bhl_model *m);
+void bhl_csv_chassis_fill(const bhl_mech_output *mo, double *row);
+int bhl_csv_write_tyres(FILE *f, const bhl_model *m, const double *row);
+
 /* column indices: BHL_TS_T .. BHL_TS_WARNINGS, then the pins' from BHL_TS_FIXED */
 enum {
 #define BHL_TS_ENUM_(id, name, unit, dec, value) BHL_TS_##id,

@@ -1,6 +1,7 @@
 /* cmd_check.c: bhlsim check MACHINE */
 #include "app/app.h"
 
+#include "bhl/chassis.h"
 #include "bhl/hydraulics.h"
 #include "bhl/kin.h"
 #include "bhl/model.h"
@@ -15,7 +16,12 @@ static void help(FILE *f)
           "Validates a machine description and prints what follows from it: provenance counts,\n"
           "mass properties of every body, degrees of freedom, the static cylinder forces and pin\n"
           "loads at the initial position, and the design loads (thesis eq. 5.1-5.3: the lift\n"
-          "cylinder fully extended at system pressure).\n"
+          "cylinder fully extended at system pressure).  With a chassis block: the static axle\n"
+          "loads, the static tipping load along the lift stroke (ISO 14397-1: the bucket load\n"
+          "that lifts the rear axle, moments about the front axle's contact, chassis level) and\n"
+          "the rated operating capacity (ISO 14397-1: 50 %% of the minimum tipping load for\n"
+          "wheeled loaders and the loader end of backhoe loaders, not above the hydraulic lift\n"
+          "capacity at system pressure).\n"
           "exit codes: 0 valid, 2 invalid (one line: FILE: key.path: reason)\n",
           f);
 }
@@ -29,6 +35,62 @@ static void print_pins(const bhl_model *m, const bhl_statics *s)
         printf("  %-22s %10.3f %10.3f %10.3f\n", jt->name, s->pin[j][0] / 1e3, s->pin[j][1] / 1e3,
                hypot(s->pin[j][0], s->pin[j][1]) / 1e3);
     }
+}
+
+/* positions along the lift stroke of the tipping table */
+#define TIPPING_POSITIONS 11
+/* ISO 14397-1: the rated operating capacity of a wheeled loader or a backhoe loader's loader end
+ * is at most this share of its minimum calculated tipping load */
+#define ISO14397_ROC_SHARE 0.50
+
+static int print_tipping(const char *path, const bhl_model *m)
+{
+    char err[512];
+    const bhl_mechanism *me = &m->mech;
+    const bhl_chassis_def *c = &m->chassis;
+    bhl_pose poses[BHL_MAX_BODIES];
+    bhl_kin_initial(m, poses);
+    bhl_axle_loads l;
+    bhl_chassis_static_loads(m, poses, 0, &l);
+    double W = l.mass * me->gravity;
+    printf("\nchassis (%s by default): operating mass %.0f kg, wheelbase %.0f mm\n",
+           c->mode == BHL_CHASSIS_TYRES ? "on tyres" : "fixed", l.mass,
+           (c->axle[0].pos[0] - c->axle[1].pos[0]) * 1e3);
+    printf("  static axle loads at the initial position, empty: front %.2f kN (%.1f %%), rear "
+           "%.2f kN (%.1f %%); COG x %.0f mm, y %.0f mm\n",
+           l.load[0] / 1e3, 100 * l.load[0] / W, l.load[1] / 1e3, 100 * l.load[1] / W,
+           l.cog[0] * 1e3, l.cog[1] * 1e3);
+    printf("\nstatic tipping load (ISO 14397-1 3.1.2; moments about the front axle contact, "
+           "chassis level), bucket cylinder at %.0f mm:\n", me->bucket.initial_extension * 1e3);
+    printf("  %10s %12s %12s %16s\n", "lift mm", "reach mm", "tipping kg", "hydraulic cap kg");
+    double t_min = INFINITY, cap_min = INFINITY, t_at = 0;
+    for (int i = 0; i < TIPPING_POSITIONS; i++) {
+        double x = m->hyd.lift.stroke * i / (TIPPING_POSITIONS - 1);
+        bhl_tipping t;
+        if (bhl_chassis_tipping(m, x, me->bucket.initial_extension, me->design_pressure, &t, err,
+                                sizeof err)) {
+            fprintf(stderr, "%s: tipping at lift extension %.0f mm: %s\n", path, x * 1e3, err);
+            return APP_USAGE;
+        }
+        printf("  %10.0f %12.0f %12.0f %16.0f\n", x * 1e3, t.reach * 1e3, t.tipping_load,
+               t.hydraulic_capacity);
+        if (t.tipping_load > 0 && t.tipping_load < t_min) t_min = t.tipping_load, t_at = x;
+        if (t.hydraulic_capacity >= 0 && t.hydraulic_capacity < cap_min)
+            cap_min = t.hydraulic_capacity;
+    }
+    if (!isfinite(t_min)) {
+        printf("  the bucket never reaches ahead of the front axle: no tipping load\n");
+        return APP_OK;
+    }
+    double roc = ISO14397_ROC_SHARE * t_min;
+    printf("  minimum tipping load %.0f kg (lift cylinder at %.0f mm: maximum reach)\n", t_min,
+           t_at * 1e3);
+    printf("  hydraulic lift capacity at %.0f bar over the stroke: %.0f kg at least\n",
+           me->design_pressure / 1e5, cap_min);
+    printf("rated operating capacity (ISO 14397-1, %.0f %% of the minimum tipping load%s): %.0f kg\n",
+           100 * ISO14397_ROC_SHARE, roc > cap_min ? ", capped by the hydraulic capacity" : "",
+           roc > cap_min ? cap_min : roc);
+    return APP_OK;
 }
 
 int cmd_check(int argc, char **argv)
@@ -97,6 +159,7 @@ int cmd_check(int argc, char **argv)
                s.extra_load / 1e3);
         print_pins(m, &s);
     }
+    if (rc == APP_OK && m->chassis.present) rc = print_tipping(argv[1], m);
     bhl_model_free(m);
     return rc;
 }

@@ -2,6 +2,7 @@
 #include "bhl/chassis.h"
 
 #include <math.h>
+#include <stdio.h>
 
 /* fixed-point iterations of the resting pose (the wheel centres' x moves with the pitch) */
 #define REST_ITERATIONS 4
@@ -129,4 +130,29 @@ void bhl_chassis_rest_pose(const bhl_model *m, const bhl_ground_def *ground,
     *theta = th;
     t[0] = tx;
     t[1] = ty;
+}
+
+int bhl_chassis_tipping(const bhl_model *m, double lift_ext, double bucket_ext, double p_head,
+                        bhl_tipping *out, char *err, size_t errlen)
+{
+    bhl_pose p[BHL_MAX_BODIES];
+    out->lift_ext = lift_ext;
+    out->bucket_ext = bucket_ext;
+    if (!m->chassis.present) {
+        snprintf(err, errlen, "the machine has no chassis block");
+        return -1;
+    }
+    if (bhl_kin_solve(m, lift_ext, bucket_ext, NULL, p, err, errlen)) return -1;
+    bhl_axle_loads l;
+    bhl_chassis_static_loads(m, p, 0, &l);
+    out->reach = l.payload_x - m->chassis.axle[0].pos[0];
+    out->tipping_load = bhl_chassis_tipping_load(m, p);
+    /* the lift force is linear in the payload: two statics give its slope */
+    bhl_statics s0, s1;
+    double dp = 1000; /* kg, any positive payload (the statics are linear) */
+    if (bhl_kin_statics(m, p, 0, &s0, err, errlen) || bhl_kin_statics(m, p, dp, &s1, err, errlen))
+        return -1;
+    double slope = (s1.f_lift - s0.f_lift) / dp, f_max = p_head * m->hyd.lift.area_head;
+    out->hydraulic_capacity = slope > 0 ? (f_max - s0.f_lift) / slope : -1;
+    return 0;
 }

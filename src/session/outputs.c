@@ -46,6 +46,9 @@ struct bhl_outputs {
     bhl_statics design;
     int have_design;
     bhl_metrics metrics;
+    /* issue 12: the chassis on tyres (chassis columns, summary block) */
+    int tyres;
+    double min_load[2], max_abs_slip[2], pitch_min, pitch_max;
 };
 
 /* the machine's current outputs as a row */
@@ -53,6 +56,13 @@ static void current_row(bhl_outputs *o, double *row)
 {
     const bhl_sim_output *so = bhl_sim_out(o->sim);
     bhl_csv_fill(o->m, so->t + o->t_offset, &so->controls, so->hyd, so->mech, so->warnings, row);
+    if (o->tyres) bhl_csv_chassis_fill(so->mech, row + bhl_csv_count(o->m));
+}
+
+/* a row (or the header) of this run's format: on tyres with the chassis columns */
+static int write_row(bhl_outputs *o, const double *row)
+{
+    return o->tyres ? bhl_csv_write_tyres(o->csv, o->m, row) : bhl_csv_write(o->csv, o->m, row);
 }
 
 void bhl_outputs_rebase(bhl_outputs *o)
@@ -84,7 +94,10 @@ bhl_outputs *bhl_outputs_create(const bhl_model *m, const bhl_scenario *sc, cons
         free(o);
         return NULL;
     }
-    o->ncol = bhl_csv_count(m);
+    o->tyres = bhl_sim_out(sim)->mech->chassis.on_tyres;
+    o->ncol = bhl_csv_count(m) + (o->tyres ? BHL_TS_CHASSIS_N : 0);
+    for (int k = 0; k < 2; k++) o->min_load[k] = INFINITY, o->max_abs_slip[k] = 0;
+    o->pitch_min = INFINITY, o->pitch_max = -INFINITY;
     o->prev = calloc((size_t)o->ncol, sizeof(double));
     o->cur = calloc((size_t)o->ncol, sizeof(double));
     o->row = calloc((size_t)o->ncol, sizeof(double));
@@ -120,7 +133,8 @@ bhl_outputs *bhl_outputs_create(const bhl_model *m, const bhl_scenario *sc, cons
     o->lift_start = o->end_of_stroke = -1;
     current_row(o, o->cur);
     o->prev_t = t0;
-    if (bhl_csv_header(o->csv, m) || bhl_csv_write(o->csv, m, o->cur)) {
+    if ((o->tyres ? bhl_csv_header_tyres(o->csv, m) : bhl_csv_header(o->csv, m)) ||
+        write_row(o, o->cur)) {
         snprintf(err, errlen, "%s: write failed: %s", path, strerror(errno));
         bhl_outputs_destroy(o);
         return NULL;
@@ -157,6 +171,15 @@ int bhl_outputs_step(bhl_outputs *o)
         }
     }
     bhl_metrics_update(&o->metrics, so, 0);
+    if (o->tyres) {
+        const bhl_chassis_out *c = &mo->chassis;
+        for (int k = 0; k < 2; k++) {
+            if (c->load[k] < o->min_load[k]) o->min_load[k] = c->load[k];
+            if (fabs(c->slip[k]) > o->max_abs_slip[k]) o->max_abs_slip[k] = fabs(c->slip[k]);
+        }
+        if (c->pitch < o->pitch_min) o->pitch_min = c->pitch;
+        if (c->pitch > o->pitch_max) o->pitch_max = c->pitch;
+    }
     /* samples at exact times k / sample_hz inside (prev_t, t]: linear between the steps */
     double *tmp = o->prev;
     o->prev = o->cur;
@@ -174,7 +197,7 @@ int bhl_outputs_step(bhl_outputs *o)
                 o->row[i] = o->prev[i] + (o->cur[i] - o->prev[i]) * w;
         o->row[0] = ts;
         o->row[BHL_TS_WARNINGS] = o->cur[BHL_TS_WARNINGS];
-        if (bhl_csv_write(o->csv, o->m, o->row)) return -1;
+        if (write_row(o, o->row)) return -1;
         o->next_sample++;
     }
     o->prev_t = t;
@@ -270,6 +293,23 @@ static int write_summary(bhl_outputs *o, const bhl_run_result *res, const char *
                    "\"bucket_force_kN\": %.3f},\n",
                 o->p_system * m->hyd.lift.area_head / 1e3, o->design.extra_load / 1e3,
                 o->design.f_bucket / 1e3);
+    }
+    /* the chassis on tyres (issue 12) */
+    if (o->tyres) {
+        const bhl_chassis_out *c = &bhl_sim_out(o->sim)->mech->chassis;
+        fprintf(f, "  \"chassis\": {\"travel_m\": %.4f, \"final_speed_m_per_s\": %.4f, "
+                   "\"pitch_min_deg\": %.4f, \"pitch_max_deg\": %.4f,\n",
+                c->travel, c->vx, o->pitch_min * 180 / M_PI, o->pitch_max * 180 / M_PI);
+        for (int k = 0; k < 2; k++) {
+            fprintf(f, "    \"%s_axle\": {\"final_load_kN\": %.4f, \"min_load_kN\": %.4f, "
+                       "\"max_abs_slip\": %.5f, \"liftoffs\": %d, \"first_liftoff_s\": ",
+                    k ? "rear" : "front", c->load[k] / 1e3, o->min_load[k] / 1e3,
+                    o->max_abs_slip[k], c->liftoffs[k]);
+            jnum(f, "%.4f", c->first_liftoff[k] >= 0 ? c->first_liftoff[k] : NAN);
+            fprintf(f, ", \"longest_airborne_s\": %.4f}%s\n", c->longest_airborne[k],
+                    k ? "" : ",");
+        }
+        fputs("  },\n", f);
     }
     /* operator metrics */
     fputs("  \"metrics\": ", f);

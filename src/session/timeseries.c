@@ -71,10 +71,15 @@ int bhl_csv_find(const bhl_model *m, const char *name)
     return -1;
 }
 
-int bhl_csv_header(FILE *f, const bhl_model *m)
+static void header_cols(FILE *f, const bhl_model *m)
 {
     int n = bhl_csv_count(m);
     for (int i = 0; i < n; i++) fprintf(f, "%s%s", i ? "," : "", bhl_csv_column(m, i).name);
+}
+
+int bhl_csv_header(FILE *f, const bhl_model *m)
+{
+    header_cols(f, m);
     fputc('\n', f);
     return ferror(f) ? -1 : 0;
 }
@@ -114,7 +119,7 @@ void bhl_csv_fill(const bhl_model *m, double t, const bhl_controls *u, const bhl
     }
 }
 
-int bhl_csv_write(FILE *f, const bhl_model *m, const double *row)
+static void write_cols(FILE *f, const bhl_model *m, const double *row)
 {
     int n = bhl_csv_count(m);
     for (int i = 0; i < n; i++) {
@@ -126,6 +131,45 @@ int bhl_csv_write(FILE *f, const bhl_model *m, const double *row)
             fprintf(f, "%s%.0f", i ? "," : "", v);
         else
             fprintf(f, "%s%.*f", i ? "," : "", d, v);
+    }
+}
+
+int bhl_csv_write(FILE *f, const bhl_model *m, const double *row)
+{
+    write_cols(f, m, row);
+    fputc('\n', f);
+    return ferror(f) ? -1 : 0;
+}
+
+static const bhl_ts_column chassis_cols[] = {
+#define COLUMN_(id, name, unit, dec, value) {name, unit, dec},
+    BHL_TS_CHASSIS_COLUMNS(COLUMN_)
+#undef COLUMN_
+};
+
+int bhl_csv_header_tyres(FILE *f, const bhl_model *m)
+{
+    header_cols(f, m);
+    for (int i = 0; i < BHL_TS_CHASSIS_N; i++) fprintf(f, ",%s", chassis_cols[i].name);
+    fputc('\n', f);
+    return ferror(f) ? -1 : 0;
+}
+
+void bhl_csv_chassis_fill(const bhl_mech_output *mo, double *row)
+{
+#define VALUE_(id, name, unit, dec, value) row[BHL_TS_##id] = bhl_unit_from_si(unit, (value));
+    BHL_TS_CHASSIS_COLUMNS(VALUE_)
+#undef VALUE_
+}
+
+int bhl_csv_write_tyres(FILE *f, const bhl_model *m, const double *row)
+{
+    write_cols(f, m, row);
+    const double *c = row + bhl_csv_count(m);
+    for (int i = 0; i < BHL_TS_CHASSIS_N; i++) {
+        double v = c[i];
+        if (v == 0) v = 0;
+        fprintf(f, ",%.*f", chassis_cols[i].decimals, v);
     }
     fputc('\n', f);
     return ferror(f) ? -1 : 0;
