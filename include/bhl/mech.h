@@ -124,6 +124,11 @@ int bhl_mech_set_axle_torques(bhl_mech *mc, double t_front, double t_rear, doubl
                               double b_rear);
 /* the outputs it reads back: bhl_mech_out(mc)->chassis (wheel_speed, vx, travel, pose) */
 
+/* added for issue 12: a load of kg (>= 0) hung at the payload's centre in the bucket: its
+ * weight, without its inertia (a slowly rising payload: scenario "bucket_load_kg", the tipping
+ * test), until set again.  BHL_EINVAL: negative, non-finite or above 1e6 kg */
+int bhl_mech_set_bucket_load(bhl_mech *mc, double kg);
+
 /* added for issue 12: put the machine in motion at travel speed v (m/s, + forward): every body
  * of a chassis on tyres gets the velocity v along the chassis' x axis, the wheels the spin
  * that rolls them at it (tests and scenario "initial.travel_speed_kmh").  BHL_EINVAL: fixed

@@ -59,6 +59,8 @@ typedef struct bhl_scenario {
     int has_ground;
     bhl_ground_def ground;
     double travel_speed;     /* "initial.travel_speed_kmh": the machine in motion at t = 0, m/s */
+    bhl_series bucket_load;  /* "bucket_load_kg": [[t_s, kg], ...], a load hung at the payload's
+                              * centre (n 0: none), kg */
 } bhl_scenario;
 
 /* limits on what a scenario may ask for */

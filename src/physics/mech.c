@@ -193,6 +193,7 @@ struct bhl_mech {
     double wheel_local[2][3]; /* wheel centres in the chassis' ODE frame, m */
     double drive[2], brake[2]; /* N m at the axle */
     double x_start;           /* chassis COG x at creation, m */
+    double bucket_load;       /* weight hung at the payload centre, kg (bhl_mech_set_bucket_load) */
     bhl_mech_opts opts;
     double h;       /* s */
     double payload; /* kg */
@@ -1231,6 +1232,13 @@ static int substep(bhl_mech *mc, const bhl_mech_input *in, double hs)
     }
     mc->h_last = hs;
     if (mc->tyres) tyres_before(mc, hs);
+    if (mc->bucket_load > 0) {
+        const bhl_mechanism *me = &mc->m->mech;
+        int b = me->bucket_body;
+        dBodyAddForceAtRelPos(mc->body[b], 0, -mc->bucket_load * mc->gravity, 0,
+                              me->payload_cog[0] + mc->cog_local[b][0],
+                              me->payload_cog[1] + mc->cog_local[b][1], 0);
+    }
     if (!dWorldStep(mc->world, hs)) return 0;
     if (mc->tyres) tyres_after(mc);
     /* the quaternion as ODE left it, normalised once more through the public setter: the
@@ -1518,6 +1526,14 @@ int bhl_mech_set_axle_torques(bhl_mech *mc, double t_front, double t_rear, doubl
         if (!(fabs(t[k]) <= MECH_TORQUE_LIMIT && b[k] >= 0 && b[k] <= MECH_TORQUE_LIMIT))
             return BHL_EINVAL;
     for (int k = 0; k < 2; k++) mc->drive[k] = t[k], mc->brake[k] = b[k];
+    return BHL_OK;
+}
+
+int bhl_mech_set_bucket_load(bhl_mech *mc, double kg)
+{
+    if (!(kg >= 0 && kg <= 1e6) || !is_body(&mc->m->mech, mc->m->mech.bucket_body))
+        return BHL_EINVAL;
+    mc->bucket_load = kg;
     return BHL_OK;
 }
 

@@ -176,6 +176,9 @@ int bhl_run(const bhl_scenario *sc, const bhl_model *m, const bhl_run_opts *opts
             break;
         }
         bhl_controls u = bhl_scenario_controls(sc, (double)(k + 1) * h);
+        if (sc->bucket_load.n > 0)
+            bhl_mech_set_bucket_load(bhl_sim_mech_chassis(sim),
+                                     bhl_series_eval(&sc->bucket_load, (double)(k + 1) * h));
         rc = bhl_sim_step(sim, &u);
         if (rc != BHL_OK) {
             snprintf(err, errlen, "simulation failed: %s", bhl_sim_error(sim));

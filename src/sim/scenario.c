@@ -358,6 +358,11 @@ bhl_scenario *bhl_scenario_load(const char *path, char *err, size_t errlen)
         load_solver(&root, s);
         load_render(&root, &s->render);
         load_chassis(&root, s);
+        if (bhl_jobj_has(&root, "bucket_load_kg")) {
+            long total = 0;
+            load_series(&root, "bucket_load_kg", 1.0, BHL_RANGE(0, 20000), &s->bucket_load,
+                        &total);
+        }
         bhl_jobj_end(&root);
     }
     int bad = bhl_jreader_failed(r);
@@ -403,6 +408,7 @@ void bhl_scenario_free(bhl_scenario *s)
     series_free(&s->throttle);
     series_free(&s->spool_lift);
     series_free(&s->spool_bucket);
+    series_free(&s->bucket_load);
     free(s);
 }
 

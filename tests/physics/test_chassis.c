@@ -290,6 +290,59 @@ static void test_slope(void)
     bhl_sim_destroy(s);
 }
 
+/* ---------------------------------------------------------------- tipping */
+
+/* a load rising slowly at the payload centre, loader at full reach: the rear wheels leave the
+ * ground at the load the moment balance about the front contact gives at the pose of that
+ * instant (<= 1 %); the rigid, level figure of bhlsim check is the upper bound (the tyres'
+ * compliance pitches the machine forward) */
+static void test_tipping(void)
+{
+    double lift = 0.290, bucket = M->mech.bucket.initial_extension;
+    bhl_sim_init in = bhl_sim_default_init(M);
+    in.chassis.mode = BHL_CHASSIS_TYRES;
+    in.lift_ext = lift;
+    in.bucket_ext = bucket;
+    char err[512];
+    bhl_sim *s = bhl_sim_create(M, &in, err, sizeof err);
+    CHECK(s != NULL);
+    if (!s) return;
+    bhl_tipping tp;
+    CHECK(bhl_chassis_tipping(M, lift, bucket, M->mech.design_pressure, &tp, err, sizeof err) == 0);
+    bhl_mech *mc = bhl_sim_mech_chassis(s);
+    bhl_controls u = {0, 0, 0};
+    /* 0 -> 2800 kg at 350 kg/s from 2 s, then 50 kg/s (quasi-static: the pitch mode is 1.1 Hz) */
+    double h = bhl_sim_step_size(s), rate = 50;
+    double load = 0, at_liftoff = -1, predicted = -1;
+    const bhl_mechanism *me = &M->mech;
+    for (long k = 0; k < (long)(50 / h) && at_liftoff < 0; k++) {
+        double t = (k + 1) * h;
+        load = t < 2 ? 0 : t < 10 ? 350 * (t - 2) : fmin(2800 + rate * (t - 10), 4000);
+        bhl_mech_set_bucket_load(mc, load);
+        if (bhl_sim_step(s, &u) != BHL_OK) break;
+        const bhl_mech_output *o = bhl_sim_out(s)->mech;
+        /* the moment balance about the front contact (under the front wheel centre, level
+         * ground) at this pose: the load that brings the rear reaction to zero */
+        const bhl_chassis_def *c = &M->chassis;
+        double xf = o->chassis.wheel_centre[0][0];
+        double mom = c->mass * (xf - o->chassis.x);
+        for (int q = 0; q < 2; q++)
+            mom += c->axle[q].n_wheels * c->axle[q].wheel_mass * (xf - o->chassis.wheel_centre[q][0]);
+        for (int i = 0; i < me->n_bodies; i++) mom += me->bodies[i].mass * (xf - o->body[i].x);
+        const bhl_pose *b = &o->body[me->bucket_body];
+        double px = b->x + cos(b->angle) * me->payload_cog[0] - sin(b->angle) * me->payload_cog[1];
+        predicted = mom / (px - xf);
+        if (o->chassis.airborne[1]) at_liftoff = load;
+    }
+    printf("tipping at lift %.0f mm: rear lifts at %.1f kg; moment balance at that pose %.1f kg; "
+           "rigid level (bhlsim check) %.1f kg\n", lift * 1e3, at_liftoff, predicted,
+           tp.tipping_load);
+    CHECK(at_liftoff > 0);
+    CHECK_REL(at_liftoff, predicted, 0.01);
+    CHECK(at_liftoff < tp.tipping_load && at_liftoff > 0.9 * tp.tipping_load);
+    bhl_sim_destroy(s);
+}
+
 int main(void)
 {
     char err[512];
@@ -303,6 +356,7 @@ int main(void)
     test_frequencies();
     test_coast_down();
     test_slope();
+    test_tipping();
     bhl_model_free(m);
     return CHECK_DONE();
 }
