@@ -184,7 +184,12 @@ struct bhl_mech {
     int tyres;
     bhl_ground_def ground;
     int chassis_body;        /* index of the chassis in body[] (nb); the wheels follow it */
-    dJointID hinge[2];       /* (wheel, chassis), axis -z: + spins the wheel forward */
+    /* each wheel's hinge on the chassis: two distance rows at its centre (the in-plane rows of a
+     * hinge, as the linkage's revolutes: section 2 of docs/mechanism-ode.md; a full ODE hinge's
+     * three out-of-plane rows made the step 1.7x dearer) and a one-axis angular motor about -z
+     * (wheel, chassis) for the brake (no row while its torque limit is 0) */
+    dJointID wheel_row[2][2];
+    dJointID brake_motor[2];
     dJointGroupID contacts;  /* the tyre contacts of one (sub)step */
     dJointFeedback fb_tyre[2];
     int tyre_on[2];          /* the (sub)step had a contact on the axle */
@@ -610,12 +615,23 @@ static void build_chassis(bhl_mech *mc, double theta, const double t[2])
                                  a->n_wheels * a->wheel_inertia, wx, wy, theta);
         double w[3] = {wx, wy, 0};
         to_local(mc, ic, w, mc->wheel_local[k]);
-        mc->hinge[k] = dJointCreateHinge(mc->world, 0);
-        dJointAttach(mc->hinge[k], wb, cb);
-        dJointSetHingeAnchor(mc->hinge[k], wx, wy, 0);
-        dJointSetHingeAxis(mc->hinge[k], 0, 0, -1);
-        dJointSetHingeParam(mc->hinge[k], dParamVel, 0);
-        dJointSetHingeParam(mc->hinge[k], dParamFMax, 0);
+        for (int q = 0; q < 2; q++) {
+            dJointID r = dJointCreateDBall(mc->world, 0);
+            dJointAttach(r, wb, cb);
+            dJointSetDBallAnchor1(r, wx, wy, 0);
+            dJointSetDBallAnchor2(r, wx + (q == 0 ? MECH_PIN_ARM : 0), wy + (q == 1 ? MECH_PIN_ARM : 0),
+                                  0);
+            dJointSetDBallDistance(r, MECH_PIN_ARM);
+            mc->wheel_row[k][q] = r;
+        }
+        dJointID am = dJointCreateAMotor(mc->world, 0);
+        dJointAttach(am, wb, cb);
+        dJointSetAMotorMode(am, dAMotorUser);
+        dJointSetAMotorNumAxes(am, 1);
+        dJointSetAMotorAxis(am, 0, 0, 0, 0, -1);
+        dJointSetAMotorParam(am, dParamVel, 0);
+        dJointSetAMotorParam(am, dParamFMax, 0);
+        mc->brake_motor[k] = am;
     }
 }
 
@@ -634,8 +650,11 @@ static void tyres_before(bhl_mech *mc, double hs)
         double d = bhl_ground_closest(&mc->ground, p[0], p[1], q, n);
         double defl = a->radius - d;
         /* drive between wheels and chassis; the brake a motor holding their relative spin */
-        if (mc->drive[k] != 0) dJointAddHingeTorque(mc->hinge[k], mc->drive[k]);
-        dJointSetHingeParam(mc->hinge[k], dParamFMax, mc->brake[k]);
+        if (mc->drive[k] != 0) {
+            dBodyAddTorque(wb, 0, 0, -mc->drive[k]);
+            dBodyAddTorque(mc->body[mc->chassis_body], 0, 0, mc->drive[k]);
+        }
+        dJointSetAMotorParam(mc->brake_motor[k], dParamFMax, mc->brake[k]);
         mc->tyre_on[k] = defl > 0;
         mc->tyre_defl[k] = defl > 0 ? defl : 0;
         mc->tyre_n[k][0] = n[0], mc->tyre_n[k][1] = n[1];
@@ -1057,7 +1076,8 @@ static void update_outputs(bhl_mech *mc)
             const dReal *c = dBodyGetPosition(mc->body[mc->chassis_body + 1 + k]);
             o->chassis.wheel_centre[k][0] = c[0];
             o->chassis.wheel_centre[k][1] = c[1];
-            o->chassis.wheel_speed[k] = dJointGetHingeAngleRate(mc->hinge[k]);
+            o->chassis.wheel_speed[k] =
+                -(dBodyGetAngularVel(mc->body[mc->chassis_body + 1 + k])[2] - w[2]);
         }
     }
     double u[3], eye[3];
@@ -1174,6 +1194,11 @@ static void set_step_rows(bhl_mech *mc, double hs)
         for (int k = 0; k < 2 && mc->pin_row[j][k]; k++) {
             dJointSetDBallParam(mc->pin_row[j][k], dParamERP, erp);
             dJointSetDBallParam(mc->pin_row[j][k], dParamCFM, cfm);
+        }
+    for (int j = 0; mc->tyres && j < 2; j++)
+        for (int k = 0; k < 2; k++) {
+            dJointSetDBallParam(mc->wheel_row[j][k], dParamERP, erp);
+            dJointSetDBallParam(mc->wheel_row[j][k], dParamCFM, cfm);
         }
     for (int k = 0; k < 2; k++) {
         const mech_cyl *cy = &mc->cyl[k];
