@@ -37,33 +37,50 @@ void *realloc(void *p, size_t n)
     return __libc_realloc(p, n);
 }
 
-int main(void)
+/* 4000 steps of the lift; on tyres also driving, then braking, with a load hung in the bucket */
+static void run(const bhl_model *m, int tyres)
 {
     char err[1024];
-    bhl_model *m = bhl_model_load(SRC "/assets/machines/hmk102b.json", err, sizeof err);
-    CHECK(m != NULL);
-    if (!m) return CHECK_DONE();
     bhl_sim_init init = bhl_sim_default_init(m);
+    if (tyres) init.chassis.mode = BHL_CHASSIS_TYRES;
     bhl_sim *s = bhl_sim_create(m, &init, err, sizeof err);
     CHECK(s != NULL);
-    if (!s) return CHECK_DONE();
+    if (!s) return;
     /* warm up: full throttle, spool opening (the first steps may size nothing, but a solver
      * could allocate on its first Jacobian) */
     bhl_controls u = {1.0, 0.0, 0.0};
     for (int k = 0; k < 50; k++) CHECK(bhl_sim_step(s, &u) == BHL_OK);
     long before = n_alloc;
+    bhl_mech *mc = bhl_sim_mech_chassis(s);
     for (int k = 0; k < 4000; k++) {
         u.spool_lift = k < 1000 ? 8.73e-3 * k / 1000.0 : 8.73e-3;
         u.spool_bucket = k > 3000 ? -4e-3 : 0.0;
+        if (tyres) {
+            CHECK(bhl_mech_set_axle_torques(mc, 0, k < 2000 ? 3000 : 0, 0, k < 2000 ? 0 : 5e3) ==
+                  BHL_OK);
+            CHECK(bhl_mech_set_bucket_load(mc, k > 1000 ? 500 : 0) == BHL_OK);
+        }
         if (bhl_sim_step(s, &u) != BHL_OK) {
             fprintf(stderr, "%s\n", bhl_sim_error(s));
             break;
         }
     }
     long during = n_alloc - before;
-    printf("allocations during 4000 steps: %ld\n", during);
+    printf("allocations during 4000 steps (%s): %ld\n", tyres ? "on tyres" : "fixed chassis",
+           during);
     CHECK(during == 0);
+    if (tyres) CHECK(bhl_sim_out(s)->mech->chassis.travel != 0);
     bhl_sim_destroy(s);
+}
+
+int main(void)
+{
+    char err[1024];
+    bhl_model *m = bhl_model_load(SRC "/assets/machines/hmk102b.json", err, sizeof err);
+    CHECK(m != NULL);
+    if (!m) return CHECK_DONE();
+    run(m, 0);
+    run(m, 1);
     bhl_model_free(m);
     return CHECK_DONE();
 }
