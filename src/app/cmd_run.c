@@ -19,6 +19,8 @@ static void help(FILE *f)
           "  DIR/timeseries.csv  every signal at the scenario's sample rate (units in the header)\n"
           "  DIR/summary.json    end of stroke, peaks, pin loads vs static design loads, metrics\n"
           "  DIR/plots/*.png     the thesis' figures (needs gnuplot)\n"
+          "With the chassis on its tyres (scenario \"chassis\": \"tyres\", docs/scenario-format.md)\n"
+          "both also carry the chassis: pose, travel, axle loads, slip, wheel lift-offs.\n"
           "DIR defaults to out/NAME (NAME from the scenario).  The directory is written under a\n"
           "temporary name and swapped into place only when the run succeeded; an existing DIR\n"
           "is replaced only when it is empty or a complete bhlsim output (its .bhlsim-output\n"
