@@ -25,6 +25,7 @@ import tempfile
 
 def read_table(path):
     layers, order, only, libs = {}, [], [], []
+    generated = {}
     with open(path) as f:
         for n, line in enumerate(f, 1):
             line = line.split("#", 1)[0].strip()
@@ -45,9 +46,13 @@ def read_table(path):
                 only.append((w[1].strip('"'), w[1][0] == '"', w[2].split(",")))
             elif w[0] == "lib" and len(w) == 3:
                 libs.append((w[1], set(w[2].split(","))))
+            elif w[0] == "generated" and len(w) == 3:
+                if w[2] not in layers:
+                    sys.exit("%s: generated %s: %s is not a layer" % (where, w[1], w[2]))
+                generated[w[1]] = w[2]
             else:
-                sys.exit("%s: not a layer, only or lib line" % where)
-    return layers, order, only, libs
+                sys.exit("%s: not a layer, only, lib or generated line" % where)
+    return layers, order, only, libs, generated
 
 
 def layer_of_path(rel, layers):
@@ -139,7 +144,7 @@ def allowed(layers, a, b):
     return a == b or b in layers[a]["uses"]
 
 
-def check_includes(src, layers, only, errors):
+def check_includes(src, layers, only, generated, errors):
     graph, n_inc = {}, 0
     for rel in sources(src):
         own = layer_of_path(rel, layers)
@@ -165,6 +170,13 @@ def check_includes(src, layers, only, errors):
                     continue
                 n_inc += 1
                 dst = resolve(src, rel, target, layers)
+                if dst is None and target in generated:
+                    # a header the build writes (in the build tree): its layer's own
+                    to = generated[target]
+                    if not allowed(layers, own, to):
+                        errors.append('%s: #include "%s": %s may not use %s (generated for %s)'
+                                      % (where, target, own, to, to))
+                    continue
                 if dst is None:
                     errors.append('%s: #include "%s": no such file of ours' % (where, target))
                     continue
@@ -243,6 +255,7 @@ EDGE = re.compile(r'->\s*"node\d+"\s*\[\s*style\s*=\s*(\w+)\s*\]\s*//\s*(\S+)\s*
 def check_targets(dot, layers, libs, errors):
     targets = {"bhl_" + n: n for n in layers}
     targets["bhl_gl"] = "render"  # the GL module: part of the render layer
+    targets["bhl_app_opts"] = "app"  # the option parser: part of the program
     linked = {}
     n = 0
     with open(dot) as f:
@@ -283,9 +296,10 @@ def main():
     ap.add_argument("--graphviz")
     ap.add_argument("--cmake")
     a = ap.parse_args()
-    layers, order, only, libs = read_table(os.path.join(a.source, "tools", "layers.txt"))
+    layers, order, only, libs, generated = read_table(os.path.join(a.source, "tools",
+                                                                   "layers.txt"))
     errors = []
-    n_inc = check_includes(a.source, layers, only, errors)
+    n_inc = check_includes(a.source, layers, only, generated, errors)
     said = ["%d layers (%s), %d #include lines" % (len(order), " < ".join(order), n_inc)]
     if a.build:
         n_obj, n_edges = check_symbols(a.build, layers, errors)

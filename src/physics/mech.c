@@ -26,6 +26,7 @@
 #include "bhl/bhl.h"
 #include "bhl/chassis.h"
 #include "bhl/hydraulics.h"
+#include "common/bhl_assert.h"
 
 #include <ode/ode.h>
 
@@ -64,7 +65,7 @@
  * impact's peak and the linkage's first rings against the stop, not an overdamped stop's slow
  * creep into its rest position (time constant ~0.13 s on the HMK 102B lift stop, ~1 s to
  * creep below MECH_CONTACT_REST_SPEED: sub-stepping it cost 60 % more mechanism time per
- * exchange step on the verification run, issue 10), s */
+ * exchange step on the verification run), s */
 #define MECH_CONTACT_WINDOW 0.1
 /* most sub-steps of an exchange step near an end stop */
 #define MECH_MAX_SUBSTEPS 1000
@@ -880,12 +881,14 @@ static void build(void *arg)
 
 int bhl_mech_state_size(const bhl_mech *mc)
 {
+    BHL_ASSERT(mc);
     return MECH_STATE_HEAD + MECH_BODY_STATE * mc->nbs + (mc->tyres ? MECH_TYRE_TAIL : 0) +
            MECH_STATE_LOADS(mc->nj);
 }
 
 void bhl_mech_get_state(const bhl_mech *mc, double *s)
 {
+    BHL_ASSERT(mc && s);
     s[0] = mc->steps;
     double *p = s + MECH_STATE_HEAD;
     for (int i = 0; i < mc->nbs; i++, p += MECH_BODY_STATE) {
@@ -967,6 +970,7 @@ static void put_state(bhl_mech *mc, const double *s)
 
 int bhl_mech_set_state(bhl_mech *mc, const double *s)
 {
+    BHL_ASSERT(mc && s);
     int n = bhl_mech_state_size(mc);
     for (int k = 0; k < n; k++)
         if (!isfinite(s[k])) return BHL_EINVAL;
@@ -1351,6 +1355,7 @@ static int state_sane(const bhl_mech *mc)
 
 int bhl_mech_step(bhl_mech *mc, const bhl_mech_input *in)
 {
+    BHL_ASSERT(mc && in);
     if (mc->broken) return BHL_ESOLVER;
     const double u[6] = {in->f_lift,    in->f_bucket,    in->p_lift[0],
                          in->p_lift[1], in->p_bucket[0], in->p_bucket[1]};
@@ -1377,6 +1382,7 @@ int bhl_mech_step(bhl_mech *mc, const bhl_mech_input *in)
 
 const bhl_mech_output *bhl_mech_out(const bhl_mech *mc)
 {
+    BHL_ASSERT(mc);
     return &mc->out;
 }
 

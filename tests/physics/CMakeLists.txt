@@ -15,6 +15,9 @@ add_test(NAME meshgen_reproducible
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/meshgen_work -P
                  ${CMAKE_CURRENT_SOURCE_DIR}/meshgen_reproducible.cmake)
 set_tests_properties(meshgen_reproducible PROPERTIES LABELS physics)
+# every committed mesh is a closed surface (each edge walked once each way, exact float bits)
+file(GLOB BHL_STL_FILES ${PROJECT_SOURCE_DIR}/assets/stl/*.stl)
+bhl_test(test_mesh_closed SOURCES test_mesh_closed.c LABELS physics ARGS ${BHL_STL_FILES})
 # the chassis on its tyres (issue 12): axle loads, deflection, natural frequencies, coast-down,
 # slope hold against hand calculations
 bhl_test(test_chassis SOURCES test_chassis.c LABELS physics chassis)
