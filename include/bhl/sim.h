@@ -31,6 +31,9 @@ typedef struct bhl_sim_init {
     double engine_speed; /* rad/s; 0: low idle */
     bhl_solver_opts solver;
     bhl_mech_opts mech;
+    /* the chassis (mode -1: the machine file's; ground NULL: its default
+     * profile, else copied at creation) */
+    bhl_mech_chassis chassis;
 } bhl_sim_init;
 
 /* defaults: the model's initial position, no payload, 1 ms, low idle */
@@ -91,7 +94,7 @@ typedef struct bhl_sim_output {
     const bhl_circuit_output *hyd;     /* hydraulics at t */
     const bhl_mech_output *mech;       /* mechanism at t */
     unsigned warnings;                 /* BHL_WARN_* */
-    /* added for issue 10: the oil's work on each cylinder's piston over the last step as the
+    /* the oil's work on each cylinder's piston over the last step as the
      * circuit integrated it (pressure force, trapezoid over the step, times the displacement the
      * circuit was given), J: against bhl_mech_output.work_pressure it measures the exchange */
     double work_oil[2];
@@ -118,6 +121,8 @@ const bhl_model *bhl_sim_model(const bhl_sim *s);
 /* its two halves (read-only use: statistics, state) */
 const bhl_circuit *bhl_sim_circuit(const bhl_sim *s);
 const bhl_mech *bhl_sim_mech(const bhl_sim *s);
+/* the drivetrain's handle on the chassis (bhl_mech_set_axle_torques) */
+bhl_mech *bhl_sim_mech_chassis(bhl_sim *s);
 /* the exchange step, s */
 double bhl_sim_step_size(const bhl_sim *s);
 

@@ -516,9 +516,9 @@ static int child_frames(int argc, char **argv)
         memcpy(ro.view.target, v.target, sizeof v.target);
         memcpy(ro.view.up, v.up, sizeof v.up);
         ro.view.fovy_deg = v.fovy;
-        bhl_renderer *r;
-        int st = bhl_renderer_create(m, &ro, &r, err, sizeof err);
-        if (st != BHL_OK) {
+        int st = BHL_OK;
+        bhl_renderer *r = bhl_renderer_create(m, &ro, &st, err, sizeof err);
+        if (!r) {
             fprintf(stderr, "bench_peer: ours: %s\n", err);
             rc = 3;
             goto done;
