@@ -17,19 +17,13 @@
 #ifndef BHL_COMMON_BHL_ASSERT_H
 #define BHL_COMMON_BHL_ASSERT_H
 
+/* the one line and the abort (src/common/bhl_assert.c: the one library file allowed to print,
+ * tools/layers.txt "print") */
+_Noreturn void bhl_assert_fail(const char *cond, const char *file, int line, const char *func);
+
 #if defined(BHL_ASSERTS) || !defined(NDEBUG)
 
-#include <stdio.h>
-#include <stdlib.h>
-
 #define BHL_ASSERTS_ON 1
-
-_Noreturn static inline void bhl_assert_fail(const char *cond, const char *file, int line,
-                                             const char *func)
-{
-    fprintf(stderr, "bhl: misuse: %s:%d: %s: %s\n", file, line, func, cond);
-    abort();
-}
 
 #define BHL_ASSERT(cond)                                                                           \
     ((cond) ? (void)0 : bhl_assert_fail(#cond, __FILE__, __LINE__, __func__))

@@ -68,14 +68,6 @@
 #define MECH_CONTACT_WINDOW 0.1
 /* most sub-steps of an exchange step near an end stop */
 #define MECH_MAX_SUBSTEPS 1000
-/* the assert tier for misuse (local until src/common has one: BHL_ASSERT): a model that did not
- * pass bhl_model_compile is the caller's bug; in debug builds it stops here, in release builds
- * the condition is not evaluated */
-#if defined(BHL_ASSERTS) || !defined(NDEBUG)
-#define MECH_ASSERT(cond) ((cond) ? (void)0 : abort())
-#else
-#define MECH_ASSERT(cond) ((void)sizeof(!(cond)))
-#endif
 /* extension the poses must reproduce at creation, m */
 #define MECH_EXT_TOL 1e-6
 /* extensions equal to the model's initial ones within this use the model poses, m */
@@ -306,18 +298,18 @@ static void assert_compiled(const bhl_model *m)
     const bhl_mechanism *me = &m->mech;
     for (int j = 0; j < me->n_joints; j++) {
         const bhl_joint *jt = &me->joints[j];
-        MECH_ASSERT((jt->body[0] == -1 || is_body(me, jt->body[0])) &&
+        BHL_ASSERT((jt->body[0] == -1 || is_body(me, jt->body[0])) &&
                     (jt->body[1] == -1 || is_body(me, jt->body[1])) && jt->body[0] != jt->body[1]);
     }
     for (int k = 0; k < 2; k++) {
         const bhl_actuator *a = k == 0 ? &me->lift : &me->bucket;
         if (a->slider_joint < 0) continue;
-        MECH_ASSERT(a->slider_joint < me->n_joints && is_body(me, a->bore_body) &&
+        BHL_ASSERT(a->slider_joint < me->n_joints && is_body(me, a->bore_body) &&
                     is_body(me, a->rod_body) && a->base_joint >= 0 &&
                     a->base_joint < me->n_joints && a->rod_joint >= 0 &&
                     a->rod_joint < me->n_joints && a->closed_length > 0);
     }
-    for (int i = 0; i < me->n_bodies; i++) MECH_ASSERT(me->bodies[i].mass > 0);
+    for (int i = 0; i < me->n_bodies; i++) BHL_ASSERT(me->bodies[i].mass > 0);
 }
 
 /* ---------------------------------------------------------------- poses */
