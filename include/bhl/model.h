@@ -306,6 +306,51 @@ typedef struct bhl_operator_def {
     double throttle_full; /* throttle (0..1) with the throttle lever at 1 (full stop), - */
 } bhl_operator_def;
 
+/* ---------------------------------------------------------------- the drivetrain */
+
+/* most gears a gearbox may have */
+#define BHL_MAX_GEARS 8
+
+/* hydrodynamic torque converter (Chrono's ChShaftsTorqueConverter convention): at speed ratio
+ * R = turbine / impeller speed the impeller absorbs T_i = (omega_i / K(R))^2 and the turbine
+ * delivers TR(R) T_i; the tables end below R = 1, and between their last point and R = 1 the
+ * impeller torque falls linearly to zero (a fluid coupling carries nothing without slip) */
+typedef struct bhl_converter {
+    int n;                                /* points of the tables */
+    double speed_ratio[BHL_MAX_CURVE];    /* R, increasing from 0, last < 1, - */
+    double capacity[BHL_MAX_CURVE];       /* K(R), (rad/s) / sqrt(N m) */
+    double torque_ratio[BHL_MAX_CURVE];   /* TR(R), - */
+    double impeller_inertia;              /* turns with the crankshaft, kg m^2 */
+    double turbine_inertia;               /* with the gearbox input, kg m^2 */
+} bhl_converter;
+
+/* one axle: differential and hub reductions, its brakes */
+typedef struct bhl_axle_def {
+    int driven;           /* the gearbox drives it */
+    double ratio;         /* propeller shaft / wheel speed, - */
+    double efficiency;    /* driving, - */
+    double service_brake; /* Coulomb brake torque capacity at full pedal, at the axle, N m */
+} bhl_axle_def;
+
+enum { BHL_AXLE_FRONT = 0, BHL_AXLE_REAR = 1 };
+
+/* engine -> converter -> powershuttle (forward / neutral / reverse, n_gears each way) -> axles
+ * (the "drivetrain" block; present only in machines that have one) */
+typedef struct bhl_drivetrain {
+    int present;
+    bhl_converter conv;
+    int n_gears;
+    double forward[BHL_MAX_GEARS];  /* gearbox input / output speed, gears 1..n, - */
+    double reverse[BHL_MAX_GEARS];  /* the same in reverse, - */
+    double gear_efficiency;         /* gearbox and reverser, driving, - */
+    bhl_axle_def axle[2];           /* BHL_AXLE_FRONT, BHL_AXLE_REAR */
+    double parking_brake;           /* Coulomb torque capacity on the rear axle, N m */
+    /* with both axles driven (no centre differential): the torsional stiffness and damping of
+     * the front drive line between the gearbox output and the front wheels, at the wheels */
+    double windup_stiffness;        /* N m / rad */
+    double windup_damping;          /* N m s / rad */
+} bhl_drivetrain;
+
 /* ---------------------------------------------------------------- the machine */
 
 typedef struct bhl_model {
@@ -318,6 +363,7 @@ typedef struct bhl_model {
     bhl_mechanism mech;
     bhl_render_def render;
     bhl_operator_def op;
+    bhl_drivetrain drive;
 } bhl_model;
 
 /* load and validate a machine description; NULL on error with "FILE: key.path: reason" in

@@ -12,5 +12,8 @@ void bhl_model_load_mechanism(bhl_jobj *o, bhl_model *m);
 void bhl_model_load_render(bhl_jobj *o, bhl_model *m);
 /* the "operator" block: lever mapping (model_operator.c) */
 void bhl_model_load_operator(bhl_jobj *o, bhl_model *m);
+/* the "drivetrain" block: converter, powershuttle, axles, brakes (model_drive.c); after the
+ * hydraulics (it checks the converter against the engine) */
+void bhl_model_load_drivetrain(bhl_jobj *o, bhl_model *m);
 
 #endif
