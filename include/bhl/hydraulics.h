@@ -104,6 +104,42 @@ typedef struct bhl_relief_point {
 } bhl_relief_point;
 int bhl_relief_operating_point(const bhl_model *m, bhl_relief_point *rp);
 
+/* ---------------------------------------------------------------- the drivetrain (drivetrain.c) */
+
+/* torque converter tables at speed ratio R (linear between the grid's points, held beyond) */
+double bhl_converter_capacity(const bhl_converter *c, double r);     /* K, (rad/s)/sqrt(N m) */
+double bhl_converter_torque_ratio(const bhl_converter *c, double r); /* TR, - */
+/* the converter at impeller speed w_imp and turbine speed w_turb (rad/s): the torque the
+ * impeller takes from the engine, T_i = (w_imp / K(R))^2, and the turbine's, TR(R) T_i, N m;
+ * R = w_turb / w_imp; from the tables' last R to 1 T_i falls linearly to 0; R > 1 (overrun)
+ * reflects to 2 - R with both torques reversed and TR = 1; R < 0 is held at stall */
+void bhl_converter_torques(const bhl_converter *c, double w_imp, double w_turb, double *t_imp,
+                           double *t_turb);
+
+/* overall ratio turbine / wheel speed of an axle (BHL_AXLE_FRONT, BHL_AXLE_REAR) in a
+ * direction (+1 forward, -1 reverse: negative, 0 neutral) and gear (1..n_gears); 0 in neutral
+ * or outside the gears */
+double bhl_drive_ratio(const bhl_drivetrain *d, int direction, int gear, int axle);
+/* the turbine speed the wheels impose in gear (the gearbox output turns rigidly with the rear
+ * axle when it is driven, else with the front), rad/s; 0 in neutral */
+double bhl_drive_turbine_speed(const bhl_drivetrain *d, int direction, int gear, double w_front,
+                               double w_rear);
+/* both axles driven (no centre differential): the front drive line's torque on the front wheels
+ * at twist `windup` (rad, at the front wheels) and the wheel speeds, N m; 0 unless both are
+ * driven; and the twist's rate, rad/s */
+double bhl_drive_windup_torque(const bhl_drivetrain *d, double windup, double w_front,
+                               double w_rear);
+double bhl_drive_windup_rate(const bhl_drivetrain *d, double w_front, double w_rear);
+/* the torques on the axles (N m, + drives forward): the turbine's t_turb at w_turb through the
+ * gear and the primary axle (losses in the direction of the power flow), and the front drive
+ * line's t_windup on the front wheels (at w_front) with its reaction on the rear */
+void bhl_drive_axle_torques(const bhl_drivetrain *d, int direction, int gear, double t_turb,
+                            double w_turb, double t_windup, double w_front, double torque[2]);
+/* the brakes' Coulomb torque capacities per axle (N m >= 0): service pedal (0..1) times each
+ * axle's capacity, plus the parking brake on the rear axle when on */
+void bhl_drive_brake_capacity(const bhl_drivetrain *d, double pedal, int parking,
+                              double capacity[2]);
+
 /* ---------------------------------------------------------------- the circuit */
 
 /* node pressures of the loader circuit (the integrator's pressure states) */
@@ -149,6 +185,9 @@ typedef struct bhl_circuit_output {
     double engine_speed;       /* rad/s */
     double engine_torque;      /* N m */
     double pump_torque;        /* N m */
+    double impeller_torque;    /* torque converter's load on the engine (in gear), N m */
+    double turbine_torque;     /* and its turbine's torque, N m */
+    double turbine_speed;      /* in gear, at the end of the step (0 in neutral), rad/s */
     double pump_flow;          /* delivered (after leakage), m^3/s */
     double pump_leak;          /* m^3/s */
     double relief_flow;        /* main relief, m^3/s */
@@ -212,6 +251,12 @@ int bhl_circuit_advance(bhl_circuit *c, const bhl_circuit_input *u0, const bhl_c
  * clock has the same bits as the original's) */
 int bhl_circuit_advance_to(bhl_circuit *c, const bhl_circuit_input *u0,
                            const bhl_circuit_input *u1, double t1);
+/* the drivetrain for the next advance (machines with one): engaged (in gear), the turbine
+ * speed moves linearly from w_turb0 to w_turb1 over the step (rad/s; the wheels' speeds through
+ * the gears) and the converter's impeller loads the engine; in neutral (the default) it does
+ * not.  BHL_EINVAL without a drivetrain, BHL_ENONFINITE on a non-finite speed.  Not part of
+ * the saved state yet. */
+int bhl_circuit_set_drive(bhl_circuit *c, int engaged, double w_turb0, double w_turb1);
 const bhl_circuit_output *bhl_circuit_out(const bhl_circuit *c);
 const char *bhl_circuit_error(const bhl_circuit *c);
 

@@ -49,6 +49,7 @@ typedef struct flows {
     double dv[4];                                /* chamber volume rates: head, rod, head, rod */
     double vol[4];                               /* chamber volumes */
     double engine_torque, pump_torque;
+    double impeller_torque, turbine_torque;      /* torque converter (in gear), N m */
 } flows;
 
 struct bhl_circuit {
@@ -62,6 +63,12 @@ struct bhl_circuit {
     /* inputs over the current step */
     double t0, h;
     bhl_circuit_input u0, u1;
+    /* the drivetrain over the current step (bhl_circuit_set_drive): in gear, the turbine speed
+     * the wheels impose, linear from wt0 to wt1; the engine then turns the impeller without
+     * the turbine (which moves with the wheels) */
+    int drive_engaged;
+    double wt0, wt1;          /* rad/s */
+    double inertia;           /* the engine's inertia over the step, kg m^2 */
     bhl_circuit_output out;
     /* the states' pressure map (cavitation): y above map_y is the gauge pressure itself; below,
      * p = p_vap + map_d exp((y - map_y)/map_d), which never reaches vapour pressure */
@@ -88,6 +95,16 @@ static void inputs_at(const bhl_circuit *c, double t, double *thr, double *xl, d
     /* cylinders: moving at the start velocity from the start position */
     cx[0] = c->u0.x_lift + c->u0.v_lift * (t - c->t0);
     cx[1] = c->u0.x_bucket + c->u0.v_bucket * (t - c->t0);
+}
+
+/* the converter's torques at time t inside the step with the engine at w (rad/s) */
+static void converter_at(const bhl_circuit *c, double t, double w, double *ti, double *tt)
+{
+    double s = c->h > 0 ? (t - c->t0) / c->h : 0.0;
+    if (s < 0) s = 0;
+    if (s > 1) s = 1;
+    double wt = c->wt0 + (c->wt1 - c->wt0) * s;
+    bhl_converter_torques(&c->m->drive.conv, fmax(w, c->m->hyd.engine.low_idle), wt, ti, tt);
 }
 
 /* engine torque at speed w and throttle thr against the pump's torque tp: at low idle the
@@ -171,10 +188,19 @@ static void compute_flows(const bhl_circuit *c, double t, const double *p, doubl
     double thr, xl, xb, cx[2];
     inputs_at(c, t, &thr, &xl, &xb, cx);
 
-    /* engine and pump, eq. 2.1-2.4 */
+    /* engine and pump, eq. 2.1-2.4; in gear the torque converter's impeller loads the engine
+     * beside the pump (drivetrain.c) */
     double dp_pump = p[BHL_N_PUMP] - pt;
     F->pump_torque = bhl_pump_torque(&h->pump, dp_pump);
-    F->engine_torque = engine_torque(&h->engine, w, thr, F->pump_torque);
+    F->impeller_torque = 0;
+    F->turbine_torque = 0;
+    if (c->drive_engaged) {
+        converter_at(c, t, w, &F->impeller_torque, &F->turbine_torque);
+        F->engine_torque =
+            engine_torque(&h->engine, w, thr, F->pump_torque + F->impeller_torque);
+    } else {
+        F->engine_torque = engine_torque(&h->engine, w, thr, F->pump_torque);
+    }
     F->pump_disp = h->pump.displacement * w;
     F->pump_leak = h->pump.k_leak * dp_pump;
     F->pump_out = F->pump_disp - F->pump_leak;
@@ -287,8 +313,11 @@ static int rhs(double t, const double *y, double *ydot, void *user)
         int i = chamber_node[k];
         ydot[i] = state_modulus(c, y[i], p[i]) / F.vol[k] * in[i];
     }
-    /* eq. 2.2: J dw/dt = T_E - T_P; the engine never falls below low idle */
-    double dw = (F.engine_torque - F.pump_torque) / h->engine.inertia;
+    /* eq. 2.2: J dw/dt = T_E - T_P (- the impeller's torque in gear); the engine never falls
+     * below low idle */
+    double dw = c->drive_engaged
+                    ? (F.engine_torque - F.pump_torque - F.impeller_torque) / c->inertia
+                    : (F.engine_torque - F.pump_torque) / h->engine.inertia;
     if (y[S_SPEED] <= h->engine.low_idle && dw < 0) dw = 0;
     ydot[S_SPEED] = dw;
     for (int i = 0; i < N_STATE; i++)
@@ -315,6 +344,11 @@ static int quad(double t, const double *y, double *qdot, void *user)
     qdot[Q_RELIEF] = relief;
     qdot[Q_E_RELIEF] = relief * (p[BHL_N_INLET] - pt);
     double tp = bhl_pump_torque(&h->pump, p[BHL_N_PUMP] - pt);
+    if (c->drive_engaged) {
+        double ti, tt;
+        converter_at(c, t, w, &ti, &tt);
+        tp += ti;
+    }
     qdot[Q_W_ENGINE] = engine_torque(&h->engine, w, thr, tp) * w;
     const bhl_cylinder *cyl[4] = {&h->lift, &h->lift, &h->bucket, &h->bucket};
     static const int port[4] = {BHL_N_LIFT_A, BHL_N_LIFT_B, BHL_N_BUCKET_A, BHL_N_BUCKET_B};
@@ -369,6 +403,9 @@ static void update_outputs(bhl_circuit *c)
     o->engine_speed = fmax(c->y[S_SPEED], h->engine.low_idle);
     o->engine_torque = F.engine_torque;
     o->pump_torque = F.pump_torque;
+    o->impeller_torque = F.impeller_torque;
+    o->turbine_torque = F.turbine_torque;
+    o->turbine_speed = c->drive_engaged ? c->wt1 : 0.0;
     o->pump_flow = F.pump_out;
     o->pump_leak = F.pump_leak;
     o->relief_flow = F.relief;
@@ -551,6 +588,27 @@ int bhl_circuit_advance(bhl_circuit *c, const bhl_circuit_input *u0, const bhl_c
                         double h)
 {
     return bhl_circuit_advance_to(c, u0, u1, c->t + h);
+}
+
+int bhl_circuit_set_drive(bhl_circuit *c, int engaged, double w_turb0, double w_turb1)
+{
+    const bhl_drivetrain *d = &c->m->drive;
+    if (engaged && !d->present) {
+        snprintf(c->error, sizeof c->error, "circuit: the machine has no drivetrain");
+        return BHL_EINVAL;
+    }
+    if (!isfinite(w_turb0) || !isfinite(w_turb1)) {
+        snprintf(c->error, sizeof c->error, "circuit: non-finite turbine speed at t = %.6f s",
+                 c->t);
+        return BHL_ENONFINITE;
+    }
+    c->drive_engaged = engaged != 0;
+    c->wt0 = engaged ? w_turb0 : 0.0;
+    c->wt1 = engaged ? w_turb1 : 0.0;
+    /* in neutral the turbine runs with the impeller and both are inside the engine's fitted
+     * inertia; in gear the turbine moves with the wheels */
+    c->inertia = c->m->hyd.engine.inertia - (engaged ? d->conv.turbine_inertia : 0.0);
+    return BHL_OK;
 }
 
 const bhl_circuit_output *bhl_circuit_out(const bhl_circuit *c)

@@ -23,10 +23,9 @@
 #define MAX_CAPACITY 1000.0
 /* largest torque ratio (multi-stage converters reach 5) and overall gear ratio, - */
 #define MAX_TORQUE_RATIO 10.0
-#define MAX_RATIO 1000.0
+#define MAX_RATIO        1000.0
 
-static void load_converter(bhl_jobj *parent, const char *key, const bhl_model *m,
-                           bhl_converter *c)
+static void load_converter(bhl_jobj *parent, const char *key, const bhl_model *m, bhl_converter *c)
 {
     bhl_jobj o;
     if (bhl_jobj_object(parent, key, &o)) return;
@@ -71,10 +70,10 @@ static void load_gearbox(bhl_jobj *parent, const char *key, bhl_drivetrain *d)
     bhl_jobj o;
     if (bhl_jobj_object(parent, key, &o)) return;
     int nf = 0, nr = 0;
-    bhl_jobj_pvec(&o, "forward_ratios", 1.0, BHL_POSITIVE(MAX_RATIO), 1, BHL_MAX_GEARS,
-                  d->forward, &nf);
-    bhl_jobj_pvec(&o, "reverse_ratios", 1.0, BHL_POSITIVE(MAX_RATIO), 1, BHL_MAX_GEARS,
-                  d->reverse, &nr);
+    bhl_jobj_pvec(&o, "forward_ratios", 1.0, BHL_POSITIVE(MAX_RATIO), 1, BHL_MAX_GEARS, d->forward,
+                  &nf);
+    bhl_jobj_pvec(&o, "reverse_ratios", 1.0, BHL_POSITIVE(MAX_RATIO), 1, BHL_MAX_GEARS, d->reverse,
+                  &nr);
     if (!bhl_jreader_failed(o.r) && nr != nf)
         bhl_jobj_fail(&o, "reverse_ratios",
                       "must have one per forward gear (%d, has %d): the shuttle reverses each", nf,

@@ -2,3 +2,4 @@
 bhl_test(test_components SOURCES test_components.c LABELS "unit;hydraulics")
 bhl_test(test_circuit SOURCES test_circuit.c LABELS "physics;hydraulics")
 bhl_test(test_bad_machine SOURCES test_bad_machine.c LABELS "bad-input;hydraulics")
+bhl_test(test_drivetrain SOURCES test_drivetrain.c LABELS "physics;hydraulics")
