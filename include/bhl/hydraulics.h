@@ -281,4 +281,38 @@ void bhl_circuit_get_state(const bhl_circuit *c, double *y);
  * from a state taken on the restart grid (opts.restart_interval) repeats the original exactly */
 int bhl_circuit_set_state(bhl_circuit *c, double t, const double *y);
 
+/* ---------------------------------------------------------------- the drivetrain around the circuit */
+
+/* one exchange step of the drivetrain around the circuit's advance: the operator's travel
+ * controls, the drivetrain's own state (the 4WD wind-up) and what it gives the mechanics */
+typedef struct bhl_drive_control {
+    int direction;      /* +1 forward, 0 neutral, -1 reverse */
+    int gear;           /* 1..n_gears (outside: neutral) */
+    double brake_pedal; /* service brake, 0..1 */
+    int parking_brake;  /* on / off */
+} bhl_drive_control;
+
+typedef struct bhl_drive_state {
+    double windup; /* front drive line's twist at the front wheels, rad (4WD) */
+} bhl_drive_state;
+
+typedef struct bhl_drive_output {
+    int engaged;              /* in gear */
+    double turbine_speed;     /* rad/s */
+    double turbine_torque;    /* N m */
+    double impeller_torque;   /* the engine's load, N m */
+    double axle_torque[2];    /* drive torque on each axle (front, rear), + forward, N m */
+    double brake_capacity[2]; /* Coulomb brake torque capacity on each axle, N m >= 0 */
+} bhl_drive_output;
+
+/* before the circuit's advance: the turbine speed the wheels (rad/s, + forward) impose in gear,
+ * handed to the circuit (bhl_circuit_set_drive) */
+int bhl_drive_begin(const bhl_drivetrain *d, bhl_circuit *c, const bhl_drive_control *u,
+                    double w_front, double w_rear);
+/* after it: the axle torques and brake capacities for the mechanics' step over h, and the
+ * wind-up advanced over it */
+void bhl_drive_end(const bhl_drivetrain *d, const bhl_circuit *c, bhl_drive_state *st,
+                   const bhl_drive_control *u, double w_front, double w_rear, double h,
+                   bhl_drive_output *out);
+
 #endif

@@ -155,15 +155,16 @@ typedef struct run {
     int dir, gear;
     double pedal;
     int parking;
-    double slope;   /* road gradient (rise / run), - */
-    int hold_lift;  /* the lift cylinder at its end stop, spool full raise */
-    int wall;       /* the vehicle pushes a wall: v = 0, the wheels may spin */
-    int held;       /* the wheels held still (a stall test against a locked output) */
-    double v;       /* vehicle speed, m/s */
-    double w_wheel; /* wheel speed, rad/s (= v / r without slip) */
-    double x;       /* travel, m */
-    double t;       /* s */
-    double axle[2]; /* the last axle torques, N m */
+    double slope;       /* road gradient (rise / run), - */
+    int hold_lift;      /* the lift cylinder at its end stop, spool full raise */
+    int wall;           /* the vehicle pushes a wall: v = 0, the wheels may spin */
+    int held;           /* the wheels held still (a stall test against a locked output) */
+    double v;           /* vehicle speed, m/s */
+    double w_wheel;     /* wheel speed, rad/s (= v / r without slip) */
+    double x;           /* travel, m */
+    double t;           /* s */
+    double axle[2];     /* the last axle torques, N m */
+    bhl_drive_state ds; /* the drivetrain's own (4WD wind-up) */
 } run;
 
 static int run_init(run *s, const bhl_model *m, double engine_rpm)
@@ -192,19 +193,21 @@ static int run_step(run *s)
         u.x_lift = s->m->hyd.lift.stroke;
         u.spool_lift = s->m->hyd.spool_stroke;
     }
-    int engaged = s->dir != 0;
-    double wt = bhl_drive_turbine_speed(d, s->dir, s->gear, s->w_wheel, s->w_wheel);
-    if (bhl_circuit_set_drive(s->c, engaged, wt, wt) != BHL_OK) return -1;
+    /* the drivetrain's exchange around the circuit's advance, as the sim step does it */
+    bhl_drive_control dc = {s->dir, s->gear, s->pedal, s->parking};
+    if (bhl_drive_begin(d, s->c, &dc, s->w_wheel, s->w_wheel) != BHL_OK) return -1;
     int rc = bhl_circuit_advance(s->c, &u, &u, h);
     if (rc != BHL_OK) {
         fprintf(stderr, "%s\n", bhl_circuit_error(s->c));
         return rc;
     }
-    const bhl_circuit_output *o = bhl_circuit_out(s->c);
-    bhl_drive_axle_torques(d, s->dir, s->gear, o->turbine_torque, wt, 0.0, s->w_wheel, s->axle);
+    bhl_drive_output dout;
+    bhl_drive_end(d, s->c, &s->ds, &dc, s->w_wheel, s->w_wheel, h, &dout);
+    s->axle[0] = dout.axle_torque[0];
+    s->axle[1] = dout.axle_torque[1];
+    int engaged = dout.engaged;
     double t_drive = s->axle[0] + s->axle[1];
-    double cap[2];
-    bhl_drive_brake_capacity(d, s->pedal, s->parking, cap);
+    const double *cap = dout.brake_capacity;
     double weight = V->mass * G_ACC;
     double cth = 1.0 / sqrt(1 + s->slope * s->slope), sth = s->slope * cth;
     double f_grade = -weight * sth;
