@@ -95,6 +95,8 @@ typedef struct bhl_sim_output {
      * circuit integrated it (pressure force, trapezoid over the step, times the displacement the
      * circuit was given), J: against bhl_mech_output.work_pressure it measures the exchange */
     double work_oil[2];
+    /* issue 12: the drivetrain over the last step (zero until bhl_sim_set_drive) */
+    bhl_drive_output drive;
 } bhl_sim_output;
 
 typedef struct bhl_sim bhl_sim;
@@ -105,6 +107,12 @@ void bhl_sim_destroy(bhl_sim *s);
 /* one exchange step to the given controls; BHL_OK, BHL_ESOLVER or BHL_ENONFINITE (message in
  * bhl_sim_error, with a state dump in bhl_sim_dump) */
 int bhl_sim_step(bhl_sim *s, const bhl_controls *u);
+/* the drivetrain for the next steps (machines with one): travel controls and the wheels' speeds
+ * (rad/s, + forward); until the chassis is on tyres the caller imposes the wheels' speeds (a
+ * machine on a roller dyno) and reads the axle torques in bhl_sim_out()->drive.  Never called,
+ * nothing changes.  BHL_EINVAL without a drivetrain or on a non-finite input.  Not part of the
+ * saved state yet. */
+int bhl_sim_set_drive(bhl_sim *s, const bhl_drive_control *u, double w_front, double w_rear);
 const bhl_sim_output *bhl_sim_out(const bhl_sim *s);
 const char *bhl_sim_error(const bhl_sim *s);
 /* a multi-line dump of the state at the failure (pressures, speeds, poses, solver) */

@@ -24,6 +24,12 @@ struct bhl_sim {
     double wall_circuit, wall_mech; /* accumulated wall time of each half, s */
     int fault_kind;                 /* injected fault (testing) */
     uint64_t fault_step;
+    /* the drivetrain (bhl_sim_set_drive): off until set; its controls and the wheels' speeds
+     * for the next step, and its own state */
+    int drive_on;
+    bhl_drive_control drive_u;
+    double drive_w[2];              /* front, rear wheel speeds, rad/s */
+    bhl_drive_state drive_st;
 };
 
 bhl_sim_init bhl_sim_default_init(const bhl_model *m)
@@ -220,7 +226,11 @@ int bhl_sim_step(bhl_sim *s, const bhl_controls *u)
     const bhl_circuit_output *hc = bhl_circuit_out(s->c);
     double f0[2] = {hc->lift_force, hc->bucket_force};
     double t0 = bhl_now();
-    int rc = bhl_circuit_advance_to(s->c, &u0, &u1, (double)(s->out.step + 1) * h);
+    /* the drivetrain, when driven: the turbine speed the wheels impose loads the engine */
+    int rc = s->drive_on
+                 ? bhl_drive_begin(&s->m->drive, s->c, &s->drive_u, s->drive_w[0], s->drive_w[1])
+                 : BHL_OK;
+    if (rc == BHL_OK) rc = bhl_circuit_advance_to(s->c, &u0, &u1, (double)(s->out.step + 1) * h);
     bhl_circuit_inject_failure(s->c, 0);
     double t1 = bhl_now();
     s->wall_circuit += t1 - t0;
@@ -229,8 +239,12 @@ int bhl_sim_step(bhl_sim *s, const bhl_controls *u)
         make_dump(s);
         return rc;
     }
-    /* 2. pressure forces (+ chamber pressures for friction) drive the linkage over the step */
+    /* 2. pressure forces (+ chamber pressures for friction) drive the linkage over the step;
+     *    the drivetrain's axle torques and brake capacities for the wheels' step */
     const bhl_circuit_output *ho = bhl_circuit_out(s->c);
+    if (s->drive_on)
+        bhl_drive_end(&s->m->drive, s->c, &s->drive_st, &s->drive_u, s->drive_w[0], s->drive_w[1],
+                      h, &s->out.drive);
     /* the oil's work on each piston as the circuit integrated it: its pressure force
      * (trapezoid over the step) over the displacement it was given */
     s->out.work_oil[0] = 0.5 * (f0[0] + ho->lift_force) * u0.v_lift * h;
@@ -382,6 +396,23 @@ int bhl_sim_set_state(bhl_sim *s, const double *buf)
     return BHL_OK;
 }
 
+int bhl_sim_set_drive(bhl_sim *s, const bhl_drive_control *u, double w_front, double w_rear)
+{
+    if (!s->m->drive.present) {
+        snprintf(s->error, sizeof s->error, "%s: the machine has no drivetrain", s->m->path);
+        return BHL_EINVAL;
+    }
+    if (!isfinite(w_front) || !isfinite(w_rear) || !isfinite(u->brake_pedal)) {
+        snprintf(s->error, sizeof s->error, "drive: non-finite input at t = %.6f s", s->out.t);
+        return BHL_EINVAL;
+    }
+    s->drive_on = 1;
+    s->drive_u = *u;
+    s->drive_w[0] = w_front;
+    s->drive_w[1] = w_rear;
+    return BHL_OK;
+}
+
 int bhl_sim_reset(bhl_sim *s)
 {
     if (bhl_circuit_set_state(s->c, 0.0, s->c_state0) != BHL_OK) return BHL_ESOLVER;
@@ -391,5 +422,9 @@ int bhl_sim_reset(bhl_sim *s)
     s->out.t = 0;
     s->out.warnings = 0;
     memset(&s->out.controls, 0, sizeof s->out.controls);
+    /* the drivetrain back to neutral and untwisted, undriven until set again */
+    s->drive_on = 0;
+    memset(&s->drive_st, 0, sizeof s->drive_st);
+    memset(&s->out.drive, 0, sizeof s->out.drive);
     return BHL_OK;
 }

@@ -15,3 +15,5 @@ add_test(NAME test_operator_shocks COMMAND test_operator cavitation arv
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(test_operator_shocks PROPERTIES LABELS "physics;scenario")
 bhl_test(test_cushion SOURCES test_cushion.c LABELS "physics;scenario")
+# issue 12: driving and lifting at once, the machine on a roller dyno until the chassis is on tyres
+bhl_test(test_drive_lift SOURCES test_drive_lift.c LABELS "physics;scenario")
