@@ -63,6 +63,19 @@ int main(void)
     long during = n_alloc - before;
     printf("allocations during 4000 steps: %ld\n", during);
     CHECK(during == 0);
+    /* the same with the drivetrain driven (issue 12): in gear, shifting, braking */
+    before = n_alloc;
+    for (int k = 0; k < 2000; k++) {
+        bhl_drive_control dc = {k < 1500 ? 1 : -1, 1 + k / 500, k > 1000 ? 0.5 : 0.0, k > 1800};
+        if (bhl_sim_set_drive(s, &dc, 1.0, 1.0) != BHL_OK || bhl_sim_step(s, &u) != BHL_OK) {
+            fprintf(stderr, "%s\n", bhl_sim_error(s));
+            CHECK(0);
+            break;
+        }
+    }
+    during = n_alloc - before;
+    printf("allocations during 2000 steps with the drivetrain: %ld\n", during);
+    CHECK(during == 0);
     bhl_sim_destroy(s);
     bhl_model_free(m);
     return CHECK_DONE();
