@@ -135,6 +135,14 @@ double bhl_drive_windup_rate(const bhl_drivetrain *d, double w_front, double w_r
  * line's t_windup on the front wheels (at w_front) with its reaction on the rear */
 void bhl_drive_axle_torques(const bhl_drivetrain *d, int direction, int gear, double t_turb,
                             double w_turb, double t_windup, double w_front, double torque[2]);
+/* the turbine's inertia seen at an axle in gear (J_t ratio^2; 0 in neutral), kg m^2: the
+ * mechanics adds it to the wheels it turns */
+double bhl_drive_turbine_inertia_at_wheels(const bhl_drivetrain *d, int direction, int gear,
+                                           int axle);
+/* the converter's stall point: the turbine held, full throttle, the pump unloaded: the engine
+ * speed where the engine's curve meets (w / K(0))^2 (rad/s) and that impeller torque (N m);
+ * BHL_EINVAL without a drivetrain */
+int bhl_drive_stall_point(const bhl_model *m, double *speed, double *t_imp);
 /* the brakes' Coulomb torque capacities per axle (N m >= 0): service pedal (0..1) times each
  * axle's capacity, plus the parking brake on the rear axle when on */
 void bhl_drive_brake_capacity(const bhl_drivetrain *d, double pedal, int parking,

@@ -15,7 +15,8 @@ static void help(FILE *f)
           "Validates a machine description and prints what follows from it: provenance counts,\n"
           "mass properties of every body, degrees of freedom, the static cylinder forces and pin\n"
           "loads at the initial position, and the design loads (thesis eq. 5.1-5.3: the lift\n"
-          "cylinder fully extended at system pressure).\n"
+          "cylinder fully extended at system pressure); with a drivetrain, the converter's stall\n"
+          "point and per gear the axle torque at stall and the axle speed at rated engine speed.\n"
           "exit codes: 0 valid, 2 invalid (one line: FILE: key.path: reason)\n",
           f);
 }
@@ -29,6 +30,34 @@ static void print_pins(const bhl_model *m, const bhl_statics *s)
         printf("  %-22s %10.3f %10.3f %10.3f\n", jt->name, s->pin[j][0] / 1e3, s->pin[j][1] / 1e3,
                hypot(s->pin[j][0], s->pin[j][1]) / 1e3);
     }
+}
+
+/* the drivetrain's figures that need no chassis: the converter's stall (turbine held, full
+ * throttle, pump unloaded); per gear the torque on the driven axle at stall and its speed with
+ * the engine at the curve's rated point (the last before the governor's run-out) without slip;
+ * rimpull = torque / rolling radius, travel speed = axle speed x rolling radius */
+static void print_drivetrain(const bhl_model *m)
+{
+    const bhl_drivetrain *d = &m->drive;
+    double w_stall, t_stall;
+    if (!d->present || bhl_drive_stall_point(m, &w_stall, &t_stall) != BHL_OK) return;
+    const bhl_engine *e = &m->hyd.engine;
+    double w_rated = e->curve_speed[e->n_curve - 2];
+    int a = d->axle[BHL_AXLE_REAR].driven ? BHL_AXLE_REAR : BHL_AXLE_FRONT;
+    double tr0 = bhl_converter_torque_ratio(&d->conv, 0.0);
+    printf("\ndrivetrain: converter stall at %.0f rpm, impeller %.1f N m, turbine %.1f N m "
+           "(TR %.2f); %s axle driven%s\n",
+           w_stall * 30 / M_PI, t_stall, tr0 * t_stall, tr0, a == BHL_AXLE_REAR ? "rear" : "front",
+           d->axle[0].driven && d->axle[1].driven ? " (and the front: 4WD)" : "");
+    printf("  %-6s %8s %24s %22s\n", "gear", "ratio", "axle torque at stall", "axle speed at");
+    printf("  %-6s %8s %24s %18.0f rpm\n", "", "", "kN m", w_rated * 30 / M_PI);
+    for (int dir = 1; dir >= -1; dir -= 2)
+        for (int g = 1; g <= d->n_gears; g++) {
+            double r = bhl_drive_ratio(d, dir, g, a);
+            double eta = d->gear_efficiency * d->axle[a].efficiency;
+            printf("  %c%-5d %8.2f %24.2f %18.1f rpm\n", dir > 0 ? 'F' : 'R', g, fabs(r),
+                   tr0 * t_stall * fabs(r) * eta / 1e3, w_rated / fabs(r) * 30 / M_PI);
+        }
 }
 
 int cmd_check(int argc, char **argv)
@@ -97,6 +126,7 @@ int cmd_check(int argc, char **argv)
                s.extra_load / 1e3);
         print_pins(m, &s);
     }
+    if (rc == APP_OK) print_drivetrain(m);
     bhl_model_free(m);
     return rc;
 }

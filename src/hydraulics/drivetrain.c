@@ -4,7 +4,8 @@
  * turbine speed (Chrono's ChShaftsTorqueConverter convention), the overall ratio of a gear to an
  * axle, the turbine speed the wheels impose in gear, the torques the turbine puts on the axles,
  * the brakes' Coulomb capacities.  The converter's impeller torque loads the engine inside the
- * circuit's ODE (circuit.c); the rest is evaluated once per exchange step by its caller.
+ * circuit's ODE (circuit.c); the rest is evaluated once per exchange step by its caller
+ * (drive_step.c: the sequence around the circuit's advance).
  */
 #include "bhl/hydraulics.h"
 
@@ -138,37 +139,39 @@ void bhl_drive_brake_capacity(const bhl_drivetrain *d, double pedal, int parking
     if (parking) capacity[BHL_AXLE_REAR] += d->parking_brake;
 }
 
-/* the controls as the gearbox takes them: an unknown direction or gear is neutral */
-static int engaged(const bhl_drivetrain *d, const bhl_drive_control *u)
+double bhl_drive_turbine_inertia_at_wheels(const bhl_drivetrain *d, int direction, int gear,
+                                           int axle)
 {
-    return d->present && (u->direction == 1 || u->direction == -1) && u->gear >= 1 &&
-           u->gear <= d->n_gears;
+    /* the turbine turns with the wheels in gear: its inertia seen at the axle is J_t g^2 */
+    double g = bhl_drive_ratio(d, direction, gear, axle);
+    return d->conv.turbine_inertia * g * g;
 }
 
-int bhl_drive_begin(const bhl_drivetrain *d, bhl_circuit *c, const bhl_drive_control *u,
-                    double w_front, double w_rear)
+int bhl_drive_stall_point(const bhl_model *m, double *speed, double *t_imp)
 {
-    /* the turbine speed the wheels impose now, held over the step (the wheels' speeds are the
-     * mechanics' at the step's start, as the cylinders' are) */
-    if (!engaged(d, u)) return bhl_circuit_set_drive(c, 0, 0.0, 0.0);
-    double wt = bhl_drive_turbine_speed(d, u->direction, u->gear, w_front, w_rear);
-    return bhl_circuit_set_drive(c, 1, wt, wt);
-}
-
-void bhl_drive_end(const bhl_drivetrain *d, const bhl_circuit *c, bhl_drive_state *st,
-                   const bhl_drive_control *u, double w_front, double w_rear, double h,
-                   bhl_drive_output *out)
-{
-    const bhl_circuit_output *o = bhl_circuit_out(c);
-    int on = engaged(d, u);
-    out->engaged = on;
-    out->turbine_speed = o->turbine_speed;
-    out->turbine_torque = o->turbine_torque;
-    out->impeller_torque = o->impeller_torque;
-    /* the front drive line's torque at the twist reached, then the twist over the step */
-    double tw = bhl_drive_windup_torque(d, st->windup, w_front, w_rear);
-    bhl_drive_axle_torques(d, on ? u->direction : 0, on ? u->gear : 0, o->turbine_torque,
-                           o->turbine_speed, tw, w_front, out->axle_torque);
-    st->windup += h * bhl_drive_windup_rate(d, w_front, w_rear);
-    bhl_drive_brake_capacity(d, u->brake_pedal, u->parking_brake, out->brake_capacity);
+    /* the turbine held (R = 0), full throttle, the pump unloaded: the engine's curve meets
+     * (w / K(0))^2; bisection between low idle, where the engine is the stronger, and high idle,
+     * where the governor has run its torque out */
+    const bhl_engine *e = &m->hyd.engine;
+    const bhl_converter *c = &m->drive.conv;
+    if (!m->drive.present) return BHL_EINVAL;
+    double a = e->low_idle, b = e->curve_speed[e->n_curve - 1], ti, tt;
+    bhl_converter_torques(c, a, 0.0, &ti, &tt);
+    if (!(bhl_engine_full_torque(e, a) > ti)) {
+        /* the converter alone holds the engine at low idle */
+        *speed = a;
+        *t_imp = ti;
+        return BHL_OK;
+    }
+    for (int i = 0; i < 100; i++) {
+        double w = 0.5 * (a + b);
+        bhl_converter_torques(c, w, 0.0, &ti, &tt);
+        if (bhl_engine_full_torque(e, w) > ti)
+            a = w;
+        else
+            b = w;
+    }
+    *speed = 0.5 * (a + b);
+    bhl_converter_torques(c, *speed, 0.0, t_imp, &tt);
+    return BHL_OK;
 }

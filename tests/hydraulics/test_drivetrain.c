@@ -322,6 +322,10 @@ static void test_law(const bhl_model *m)
     CHECK_REL(bhl_drive_windup_torque(&d4, 0.01, wf, wr), 0.01 * d4.windup_stiffness, 1e-9);
     CHECK_REL(bhl_drive_windup_rate(&d4, wf - 1.0, wr), 1.0, 1e-9);
     CHECK(bhl_drive_windup_torque(d, 0.01, wf, wr) == 0);
+    /* the turbine's inertia at the wheels: J_t g^2 in gear, nothing in neutral */
+    CHECK_REL(bhl_drive_turbine_inertia_at_wheels(d, 1, 1, BHL_AXLE_REAR),
+              d->conv.turbine_inertia * g1 * g1, 1e-12);
+    CHECK(bhl_drive_turbine_inertia_at_wheels(d, 0, 1, BHL_AXLE_REAR) == 0);
 }
 
 /* the stall: the wheels held still in 1st gear (the rear brakes alone could not: the
@@ -344,6 +348,11 @@ static double test_stall(const bhl_model *m)
     op_ctx c0 = {.m = m, .t_pump = 0};
     double w_pure = bisect(stall_residual, &c0, m->hyd.engine.low_idle, 2300 * BHL_RADS_PER_RPM);
     double ti = hand_impeller(&m->drive.conv, o->engine_speed, 0);
+    /* the library's stall point (pump unloaded) is the converter-alone one by hand */
+    double w_lib, t_lib;
+    CHECK(bhl_drive_stall_point(m, &w_lib, &t_lib) == BHL_OK);
+    CHECK_NEAR(w_lib * rpm, w_pure * rpm, 1e-6);
+    CHECK_REL(t_lib, hand_impeller(&m->drive.conv, w_pure, 0), 1e-9);
     printf("stall: engine %.2f rpm (by hand %.2f rpm with the pump's %.2f N m; %.2f rpm "
            "converter alone); impeller %.2f N m (by hand %.2f), turbine %.2f N m\n",
            o->engine_speed * rpm, w_hand * rpm, o->pump_torque, w_pure * rpm, o->impeller_torque,
