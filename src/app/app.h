@@ -8,10 +8,10 @@
 /* exit codes of every verb */
 enum {
     APP_OK = 0,
-    APP_USAGE = 2,   /* bad input: arguments, files (one line FILE: key.path: reason) */
-    APP_SIM = 3,     /* simulation failure (time, cause, state dump) */
-    APP_IO = 4,      /* input/output error, missing facility */
-    APP_INTR = 130,  /* interrupted by SIGINT, SIGTERM or SIGHUP (all three: 130) */
+    APP_USAGE = 2,  /* bad input: arguments, files (one line FILE: key.path: reason) */
+    APP_SIM = 3,    /* simulation failure (time, cause, state dump) */
+    APP_IO = 4,     /* input/output error, missing facility */
+    APP_INTR = 130, /* interrupted by SIGINT, SIGTERM or SIGHUP (all three: 130) */
 };
 
 /* a bhl_status as an exit code */
@@ -21,6 +21,9 @@ int app_exit_code(int status);
  * the next point it looks, its output as it was: exit 130) */
 extern volatile sig_atomic_t app_stop;
 void app_catch_signals(void);
+/* sig handled by fn (or SIG_DFL, SIG_IGN), no other signal blocked meanwhile, no flags
+ * (async-signal-safe: handlers may call it) */
+void app_handle(int sig, void (*fn)(int));
 /* 1 when a stop was asked for; prints "bhlsim VERB: interrupted; nothing written" then */
 int app_interrupted(const char *verb);
 
@@ -38,20 +41,8 @@ int app_render_into(const char *dir, int quiet);
 /* stderr is a terminal (progress lines make sense) */
 int app_stderr_tty(void);
 
-/* "--name" matches arg; for options with a value the value is argv[++i] (NULL: missing) */
-int app_is(const char *arg, const char *name);
-/* parse a number option; 0 or -1 with the message printed */
-int app_number(const char *verb, const char *opt, const char *value, double lo, double hi,
-               double *out);
-
 /* the bundled machine description (bhlsim serve's default) */
 const char *app_default_machine(void);
-/* argv[*i] needs a value: advance *i to it, or print the message and return -1 */
-int app_need_value(const char *verb, int argc, char **argv, int *i);
-
-/* HOST:PORT (numeric host; [v6]:port) of --to; 0 or -1 with the message printed */
-int app_host_port(const char *verb, const char *arg, char *host, size_t n, int *port);
-
 /* --key FILE of serve, drive, joystick: 0 with the key read, or -1 with the one-line message
  * printed (the exit code in *code: 2 bad file, 4 I/O) */
 int app_load_key(const char *verb, const char *path, unsigned char key[32], int *code);

@@ -1,5 +1,6 @@
 /* cmd_drive.c: bhlsim drive SCENARIO --to HOST:PORT, a scenario's inputs against a server */
 #include "app/app.h"
+#include "app/opts.h"
 
 #include "bhl/kin.h"
 #include "bhl/net.h"
@@ -14,30 +15,17 @@
 #include <string.h>
 #include <unistd.h>
 
-static void help(FILE *f)
-{
-    fputs("usage: bhlsim drive SCENARIO --to HOST:PORT [--out DIR] [--rate HZ] [--duration S]\n"
-          "                    [--key FILE] [--quiet]\n"
-          "\n"
-          "Plays the scenario's inputs against a running `bhlsim serve` in real time, the way an\n"
-          "operator would: spool positions become lever positions (the inverse of the machine's\n"
-          "operator block), sent as input datagrams on the wall clock.  The machine is reset\n"
-          "first.  Every state that comes back is written to DIR/timeseries.csv (the columns of\n"
-          "`bhlsim run`, one row per state datagram).\n"
-          "\n"
-          "  --to HOST:PORT  the server (numeric address)\n"
-          "  --out DIR       where the received states go (default out/drive-NAME; replaced\n"
-          "                  only when empty or a complete bhlsim output)\n"
-          "  --rate HZ       input datagrams per second (default 100)\n"
-          "  --duration S    play only the first S seconds of the scenario (0.01 .. 86400)\n"
-          "  --key FILE      the server's pre-shared key (bhlsim keygen; serve --key)\n"
-          "  --quiet         no summary on stderr\n"
-          "\n"
-          "exit codes: 0 played, 2 bad input, 4 no server, another key or protocol version,\n"
-          "            another client holds the session, the server stopped answering (no\n"
-          "            state for 1 s) or restarted; 130 interrupted\n",
-          f);
-}
+static const char ABOUT[] =
+    "Plays the scenario's inputs against a running `bhlsim serve` in real time, the way an\n"
+    "operator would: spool positions become lever positions (the inverse of the machine's\n"
+    "operator block), sent as input datagrams on the wall clock.  The machine is reset\n"
+    "first.  Every state that comes back is written to DIR/timeseries.csv (the columns of\n"
+    "`bhlsim run`, one row per state datagram).\n";
+
+static const char NOTES[] =
+    "exit codes: 0 played, 2 bad input, 4 no server, another key or protocol version,\n"
+    "            another client holds the session, the server stopped answering (no\n"
+    "            state for 1 s) or restarted; 130 interrupted\n";
 
 typedef struct sink {
     const bhl_model *m;
@@ -96,73 +84,57 @@ static void on_state(void *ctx, const bhl_state_msg *st)
     if (bhl_csv_write(k->csv, m, k->row) != 0) k->write_error = 1;
 }
 
-int cmd_drive(int argc, char **argv)
+/* what the command line says */
+typedef struct drive_args {
+    const char *scenario, *out, *key_file;
+    app_hostport to;
+    bhl_drive_opts o;
+    int quiet;
+    double duration;
+} drive_args;
+
+/* 1: the arguments are in a; 0: return *code */
+static int parse_args(int argc, char **argv, drive_args *a, int *code)
 {
-    const char *scenario = NULL, *to = NULL, *out = NULL, *key_file = NULL;
-    unsigned char key[32];
-    bhl_drive_opts o = bhl_drive_default_opts();
-    int quiet = 0;
-    double duration = -1;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (app_is(a, "--help") || app_is(a, "-h")) {
-            help(stdout);
-            return APP_OK;
-        } else if (app_is(a, "--duration")) {
-            if (app_number("drive", a, i + 1 < argc ? argv[++i] : NULL, 0.01,
-                           BHL_SCENARIO_MAX_DURATION, &duration))
-                return APP_USAGE;
-        } else if (app_is(a, "--to")) {
-            if (app_need_value("drive", argc, argv, &i)) return APP_USAGE;
-            to = argv[i];
-        } else if (app_is(a, "--out")) {
-            if (app_need_value("drive", argc, argv, &i)) return APP_USAGE;
-            out = argv[i];
-        } else if (app_is(a, "--key")) {
-            if (app_need_value("drive", argc, argv, &i)) return APP_USAGE;
-            key_file = argv[i];
-        } else if (app_is(a, "--rate")) {
-            if (app_number("drive", a, i + 1 < argc ? argv[++i] : NULL, 1, 1000, &o.rate_hz))
-                return APP_USAGE;
-        } else if (app_is(a, "--quiet")) {
-            quiet = 1;
-        } else if (a[0] == '-') {
-            fprintf(stderr, "bhlsim drive: unknown option \"%s\" (bhlsim drive --help)\n", a);
-            return APP_USAGE;
-        } else if (!scenario) {
-            scenario = a;
-        } else {
-            fprintf(stderr, "bhlsim drive: one scenario at a time\n");
-            return APP_USAGE;
-        }
-    }
-    if (!scenario || !to) {
-        help(stderr);
-        return APP_USAGE;
-    }
-    char host[256], err[1024];
-    int port;
-    if (app_host_port("drive", to, host, sizeof host, &port)) return APP_USAGE;
-    int kcode;
-    if (key_file && app_load_key("drive", key_file, key, &kcode)) return kcode;
-    /* the states go to a directory of bhlsim's own (refused now if it is not) */
-    if (out) {
-        int code = app_check_out_dir("drive", "--out", out);
-        if (code) return code;
-    }
-    bhl_scenario *sc;
-    bhl_model *m;
-    if (app_load_scenario(scenario, &sc, &m)) return APP_USAGE;
-    if (bhl_scenario_check_machine(sc, m, err, sizeof err) != 0) {
-        fprintf(stderr, "%s\n", err);
-        bhl_model_free(m);
-        bhl_scenario_free(sc);
-        return APP_USAGE;
-    }
-    if (duration > 0 && duration < sc->duration) sc->duration = duration;
-    char dir[BHL_PATH_MAX], csv[BHL_PATH_MAX + 64];
-    if (out)
-        snprintf(dir, sizeof dir, "%s", out);
+    memset(a, 0, sizeof *a);
+    a->o = bhl_drive_default_opts();
+    a->duration = -1;
+    /* --duration: the scenario format's range of duration_s */
+    const app_opt options[] = {
+        APP_OPT("--to", APP_HOSTPORT, &a->to, "HOST:PORT", "the server (numeric address)",
+                .flags = APP_REQUIRED),
+        APP_OPT(
+            "--out", APP_PATH, &a->out, "DIR",
+            "where the received states go (default out/drive-NAME; replaced only when empty or a "
+            "complete bhlsim output)"),
+        APP_OPT("--rate", APP_NUM, &a->o.rate_hz, "HZ", "input datagrams per second", .lo = 1,
+                .hi = 1000, .flags = APP_DEFAULT),
+        APP_OPT("--duration", APP_NUM, &a->duration, "S",
+                "play only the first S seconds of the scenario", .lo = 0.01,
+                .hi = BHL_SCENARIO_MAX_DURATION),
+        APP_OPT("--key", APP_PATH, &a->key_file, "FILE",
+                "the server's pre-shared key (bhlsim keygen; serve --key)"),
+        APP_OPT("--quiet", APP_FLAG, &a->quiet, NULL, "no summary on stderr"),
+    };
+    const app_cli cli = {.verb = "drive",
+                         .args = "SCENARIO",
+                         .noun = "scenario",
+                         .arg = &a->scenario,
+                         .arg_required = 1,
+                         .about = ABOUT,
+                         .notes = NOTES,
+                         APP_OPTS(options)};
+    return app_parse(&cli, argc, argv, code);
+}
+
+/* the scenario played against the server, every state received into DIR/timeseries.csv,
+ * built under a temporary name and swapped into place; an exit code */
+static int play(const drive_args *a, const unsigned char *key, const bhl_scenario *sc,
+                const bhl_model *m)
+{
+    char err[1024], dir[BHL_PATH_MAX], csv[BHL_PATH_MAX + 64];
+    if (a->out)
+        snprintf(dir, sizeof dir, "%s", a->out);
     else
         snprintf(dir, sizeof dir, "out/drive-%s", sc->name);
     int code = APP_OK;
@@ -182,18 +154,19 @@ int cmd_drive(int argc, char **argv)
         code = APP_IO;
         goto done;
     }
-    c = bhl_client_open(host, port, err, sizeof err);
+    c = bhl_client_open(a->to.host, a->to.port, err, sizeof err);
     if (!c) {
         fprintf(stderr, "bhlsim drive: %s\n", err);
         code = APP_IO;
         goto done;
     }
-    if (key_file) bhl_client_set_key(c, key);
+    if (key) bhl_client_set_key(c, key);
     bhl_drive_result res;
     int rc = bhl_drive_run(c, &m->op, &sc->throttle, &sc->spool_lift, &sc->spool_bucket,
-                           sc->duration, &o, on_state, &k, &app_stop, &res, err, sizeof err);
+                           sc->duration, &a->o, on_state, &k, &app_stop, &res, err, sizeof err);
     if (rc != BHL_OK) {
-        fprintf(stderr, "bhlsim drive: %s\n", rc == BHL_EINTR ? "interrupted; nothing written" : err);
+        fprintf(stderr, "bhlsim drive: %s\n",
+                rc == BHL_EINTR ? "interrupted; nothing written" : err);
         code = app_exit_code(rc);
         goto done;
     }
@@ -207,11 +180,12 @@ int cmd_drive(int argc, char **argv)
     /* the previous directory is replaced only by a complete one, and only if it is ours */
     orc = bhl_out_commit(&od, &app_stop, err, sizeof err);
     if (orc != BHL_OK) {
-        fprintf(stderr, "bhlsim drive: %s\n", orc == BHL_EINTR ? "interrupted; nothing written" : err);
+        fprintf(stderr, "bhlsim drive: %s\n",
+                orc == BHL_EINTR ? "interrupted; nothing written" : err);
         code = app_exit_code(orc);
         goto done;
     }
-    if (!quiet)
+    if (!a->quiet)
         fprintf(stderr,
                 "bhlsim drive: %s for %.1f s: %lu inputs sent, %lu states received -> %s/"
                 "timeseries.csv%s\n",
@@ -222,6 +196,29 @@ done:
     bhl_out_abort(&od);
     free(k.row);
     bhl_client_close(c);
+    return code;
+}
+
+int cmd_drive(int argc, char **argv)
+{
+    drive_args a;
+    int code;
+    if (!parse_args(argc, argv, &a, &code)) return code;
+    unsigned char key[32];
+    if (a.key_file && app_load_key("drive", a.key_file, key, &code)) return code;
+    /* the states go to a directory of bhlsim's own (refused now if it is not) */
+    if (a.out && (code = app_check_out_dir("drive", "--out", a.out))) return code;
+    char err[1024];
+    bhl_scenario *sc;
+    bhl_model *m;
+    if (app_load_scenario(a.scenario, &sc, &m)) return APP_USAGE;
+    if (bhl_scenario_check_machine(sc, m, err, sizeof err) != 0) {
+        fprintf(stderr, "%s\n", err);
+        code = APP_USAGE;
+    } else {
+        if (a.duration > 0 && a.duration < sc->duration) sc->duration = a.duration;
+        code = play(&a, a.key_file ? key : NULL, sc, m);
+    }
     bhl_model_free(m);
     bhl_scenario_free(sc);
     return code;

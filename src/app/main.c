@@ -19,18 +19,23 @@ static void on_signal(int sig)
     app_stop = 1;
 }
 
-void app_catch_signals(void)
+void app_handle(int sig, void (*fn)(int))
 {
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
+    sa.sa_handler = fn;
     sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
+    sigaction(sig, &sa, NULL);
+}
+
+void app_catch_signals(void)
+{
+    app_handle(SIGINT, on_signal);
+    app_handle(SIGTERM, on_signal);
     /* a SIGHUP ignored by whoever started us (nohup) stays ignored */
     struct sigaction old;
     if (sigaction(SIGHUP, NULL, &old) == 0 && old.sa_handler != SIG_IGN)
-        sigaction(SIGHUP, &sa, NULL);
+        app_handle(SIGHUP, on_signal);
 }
 
 int app_stderr_tty(void)
@@ -38,40 +43,21 @@ int app_stderr_tty(void)
     return isatty(STDERR_FILENO);
 }
 
-int app_is(const char *arg, const char *name)
-{
-    return strcmp(arg, name) == 0;
-}
-
-int app_number(const char *verb, const char *opt, const char *value, double lo, double hi,
-               double *out)
-{
-    if (!value) {
-        fprintf(stderr, "bhlsim %s: %s needs a value\n", verb, opt);
-        return -1;
-    }
-    char *end;
-    errno = 0;
-    double v = strtod(value, &end);
-    if (end == value || *end || errno || !isfinite(v) || v < lo || v > hi) {
-        fprintf(stderr, "bhlsim %s: %s: must be a number in [%g, %g] (is \"%s\")\n", verb, opt,
-                lo, hi, value);
-        return -1;
-    }
-    *out = v;
-    return 0;
-}
-
 int app_exit_code(int status)
 {
     switch (status) {
-    case BHL_OK: return APP_OK;
+    case BHL_OK:
+        return APP_OK;
     case BHL_EINVAL:
-    case BHL_EVERSION: return APP_USAGE;
+    case BHL_EVERSION:
+        return APP_USAGE;
     case BHL_ESOLVER:
-    case BHL_ENONFINITE: return APP_SIM;
-    case BHL_EINTR: return APP_INTR;
-    default: return APP_IO;
+    case BHL_ENONFINITE:
+        return APP_SIM;
+    case BHL_EINTR:
+        return APP_INTR;
+    default:
+        return APP_IO;
     }
 }
 
@@ -111,17 +97,17 @@ int main(int argc, char **argv)
     /* from the first moment: a signal while a file loads ends the verb at its next look (exit
      * 130), never half-way through a write */
     app_catch_signals();
-    if (argc < 2 || app_is(argv[1], "--help") || app_is(argv[1], "-h") ||
-        app_is(argv[1], "help")) {
+    if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") ||
+        !strcmp(argv[1], "help")) {
         usage(argc < 2 ? stderr : stdout);
         return argc < 2 ? APP_USAGE : APP_OK;
     }
-    if (app_is(argv[1], "--version")) {
+    if (!strcmp(argv[1], "--version")) {
         printf("bhlsim %s\n", BHL_VERSION_STRING);
         return APP_OK;
     }
     for (size_t i = 0; i < sizeof verbs / sizeof verbs[0]; i++)
-        if (app_is(argv[1], verbs[i].name)) return verbs[i].fn(argc - 1, argv + 1);
+        if (!strcmp(argv[1], verbs[i].name)) return verbs[i].fn(argc - 1, argv + 1);
     fprintf(stderr, "bhlsim: unknown verb \"%s\" (bhlsim --help lists them)\n", argv[1]);
     return APP_USAGE;
 }

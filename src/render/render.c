@@ -8,6 +8,7 @@
 #include "bhl/render.h"
 
 #include "bhl/bhl.h"
+#include "common/bhl_assert.h"
 #include "common/util.h"
 #include "render/gl.h"
 #include "render/hud.h"
@@ -164,8 +165,8 @@ static int load_meshes(bhl_renderer *r, char *err, size_t errlen)
                       ? bhl_path_fmt(path, sizeof path, "%s/%s", r->m->mesh_dir, file[i])
                       : bhl_path_relative_to(r->m->path, file[i], path, sizeof path);
         if (cut) {
-            snprintf(err, errlen, "%s: mesh %s: path too long (limit %zu characters)",
-                     r->m->path, file[i], sizeof path - 1);
+            snprintf(err, errlen, "%s: mesh %s: path too long (limit %zu characters)", r->m->path,
+                     file[i], sizeof path - 1);
             return -1;
         }
         r->owned[i] =
@@ -176,8 +177,9 @@ static int load_meshes(bhl_renderer *r, char *err, size_t errlen)
     return 0;
 }
 
-int bhl_renderer_create(const bhl_model *m, const bhl_render_opts *opts, bhl_renderer **out,
-                        char *err, size_t errlen)
+/* the renderer into *out: a bhl_status, the reason in err */
+static int create(const bhl_model *m, const bhl_render_opts *opts, bhl_renderer **out, char *err,
+                  size_t errlen)
 {
     *out = NULL;
     bhl_render_opts def = bhl_render_default_opts();
@@ -252,6 +254,16 @@ fail:
     return rc;
 }
 
+bhl_renderer *bhl_renderer_create(const bhl_model *m, const bhl_render_opts *o, int *status,
+                                  char *err, size_t errlen)
+{
+    BHL_ASSERT(m);
+    bhl_renderer *r;
+    int rc = create(m, o, &r, err, errlen);
+    if (status) *status = rc;
+    return r;
+}
+
 void bhl_renderer_destroy(bhl_renderer *r)
 {
     if (!r) return;
@@ -266,6 +278,7 @@ void bhl_renderer_destroy(bhl_renderer *r)
 
 int bhl_renderer_draw(bhl_renderer *r, const bhl_pose *poses, const bhl_hud_values *hud)
 {
+    BHL_ASSERT(r && poses);
     double t0 = bhl_now();
     if (bhl_scene_update(&r->scene, r->m, poses)) {
         snprintf(r->err, sizeof r->err, "draw: a body pose is not finite");
@@ -292,12 +305,14 @@ int bhl_renderer_draw(bhl_renderer *r, const bhl_pose *poses, const bhl_hud_valu
 
 bhl_frame bhl_renderer_frame(const bhl_renderer *r)
 {
+    BHL_ASSERT(r);
     bhl_frame f = {r->last, r->o.width, r->o.height, 4 * r->o.width, 4, 0};
     return f;
 }
 
 int bhl_renderer_output(bhl_renderer *r, const char *dir)
 {
+    BHL_ASSERT(r && dir);
     if (strlen(dir) + 32 > sizeof r->dir) {
         snprintf(r->err, sizeof r->err, "%s: output directory name too long", dir);
         return BHL_EINVAL;
@@ -324,6 +339,7 @@ int bhl_renderer_output(bhl_renderer *r, const char *dir)
 
 int bhl_renderer_write(bhl_renderer *r, long index)
 {
+    BHL_ASSERT(r);
     if (!r->dir[0] || !r->drawn || index < 0) {
         snprintf(r->err, sizeof r->err, "write: %s",
                  !r->dir[0]  ? "no output directory"
@@ -347,6 +363,7 @@ int bhl_renderer_write(bhl_renderer *r, long index)
 
 int bhl_renderer_finish(bhl_renderer *r)
 {
+    BHL_ASSERT(r);
     int rc = bhl_png_pool_finish(r->pool);
     if (rc != BHL_OK) snprintf(r->err, sizeof r->err, "%s", bhl_png_pool_error(r->pool));
     return rc;
@@ -354,11 +371,13 @@ int bhl_renderer_finish(bhl_renderer *r)
 
 const char *bhl_renderer_error(const bhl_renderer *r)
 {
+    BHL_ASSERT(r);
     return r->err;
 }
 
 void bhl_renderer_stats(const bhl_renderer *r, bhl_render_stats *s)
 {
+    BHL_ASSERT(r && s);
     *s = r->st;
     long written = 0;
     bhl_png_pool_times(r->pool, &s->encode, &s->write, &written);

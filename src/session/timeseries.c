@@ -3,6 +3,7 @@
 #include "bhl/timeseries.h"
 
 #include "bhl/scenario.h"
+#include "common/bhl_assert.h"
 #include "common/csv.h"
 #include "common/json.h"
 #include "common/util.h"
@@ -296,6 +297,7 @@ bhl_model *bhl_run_machine(const char *dir, const char *fallback, char *err, siz
 
 void bhl_hud_from_sim(const bhl_sim_output *o, bhl_hud_values *v)
 {
+    BHL_ASSERT(o && v);
     memset(v, 0, sizeof *v);
     v->t = o->t;
     v->throttle = o->controls.throttle;
