@@ -19,7 +19,8 @@ static const char ABOUT[] =
     "that lifts the rear axle, moments about the front axle's contact, chassis level) and\n"
     "the rated operating capacity (ISO 14397-1: 50 % of the minimum tipping load for\n"
     "wheeled loaders and the loader end of backhoe loaders, not above the hydraulic lift\n"
-    "capacity at system pressure).\n";
+    "capacity at system pressure); with a drivetrain, the converter's stall point and per\n"
+    "gear the axle torque at stall and the axle speed at rated engine speed.\n";
 
 static const char NOTES[] = "exit codes: 0 valid, 2 invalid (one line: FILE: key.path: reason)\n";
 
@@ -90,6 +91,34 @@ static int print_tipping(const char *path, const bhl_model *m)
     return APP_OK;
 }
 
+/* the drivetrain's figures that need no chassis: the converter's stall (turbine held, full
+ * throttle, pump unloaded); per gear the torque on the driven axle at stall and its speed with
+ * the engine at the curve's rated point (the last before the governor's run-out) without slip;
+ * rimpull = torque / rolling radius, travel speed = axle speed x rolling radius */
+static void print_drivetrain(const bhl_model *m)
+{
+    const bhl_drivetrain *d = &m->drive;
+    double w_stall, t_stall;
+    if (!d->present || bhl_drive_stall_point(m, &w_stall, &t_stall) != BHL_OK) return;
+    const bhl_engine *e = &m->hyd.engine;
+    double w_rated = e->curve_speed[e->n_curve - 2];
+    int a = d->axle[BHL_AXLE_REAR].driven ? BHL_AXLE_REAR : BHL_AXLE_FRONT;
+    double tr0 = bhl_converter_torque_ratio(&d->conv, 0.0);
+    printf("\ndrivetrain: converter stall at %.0f rpm, impeller %.1f N m, turbine %.1f N m "
+           "(TR %.2f); %s axle driven%s\n",
+           w_stall * 30 / M_PI, t_stall, tr0 * t_stall, tr0, a == BHL_AXLE_REAR ? "rear" : "front",
+           d->axle[0].driven && d->axle[1].driven ? " (and the front: 4WD)" : "");
+    printf("  %-6s %8s %24s %22s\n", "gear", "ratio", "axle torque at stall", "axle speed at");
+    printf("  %-6s %8s %24s %18.0f rpm\n", "", "", "kN m", w_rated * 30 / M_PI);
+    for (int dir = 1; dir >= -1; dir -= 2)
+        for (int g = 1; g <= d->n_gears; g++) {
+            double r = bhl_drive_ratio(d, dir, g, a);
+            double eta = d->gear_efficiency * d->axle[a].efficiency;
+            printf("  %c%-5d %8.2f %24.2f %18.1f rpm\n", dir > 0 ? 'F' : 'R', g, fabs(r),
+                   tr0 * t_stall * fabs(r) * eta / 1e3, w_rated / fabs(r) * 30 / M_PI);
+        }
+}
+
 int cmd_check(int argc, char **argv)
 {
     const char *path = NULL;
@@ -156,6 +185,7 @@ int cmd_check(int argc, char **argv)
         print_pins(m, &dc.s);
     }
     if (rc == APP_OK && m->chassis.present) rc = print_tipping(argv[1], m);
+    if (rc == APP_OK) print_drivetrain(m);
     bhl_model_free(m);
     return rc;
 }
