@@ -125,6 +125,15 @@ void bhl_afile_abort(bhl_afile *a)
     a->tmp[0] = '\0';
 }
 
+void bhl_set_err(char *err, size_t errlen, const char *fmt, ...)
+{
+    if (!err || !errlen) return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err, errlen, fmt, ap);
+    va_end(ap);
+}
+
 int bhl_path_fmt(char *buf, size_t n, const char *fmt, ...)
 {
     va_list ap;

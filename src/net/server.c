@@ -126,17 +126,6 @@ static int64_t now_ns(void)
     return (int64_t)ts.tv_sec * NS + ts.tv_nsec;
 }
 
-static void set_err(char *err, size_t errlen, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-static void set_err(char *err, size_t errlen, const char *fmt, ...)
-{
-    if (!err || !errlen) return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-}
-
 /* a session event to the log hook, when asked for and given one */
 static void log_line(const bhl_server *s, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
@@ -199,13 +188,13 @@ static int open_socket(bhl_server *s, char *err, size_t errlen)
     snprintf(port, sizeof port, "%d", s->o.port);
     int rc = getaddrinfo(s->bind_addr, port, &hints, &res);
     if (rc != 0 || !res) {
-        set_err(err, errlen, "bind address \"%s\": not a numeric IPv4 or IPv6 address (%s)",
+        bhl_set_err(err, errlen, "bind address \"%s\": not a numeric IPv4 or IPv6 address (%s)",
                 s->bind_addr, gai_strerror(rc));
         return -1;
     }
     s->fd = socket(res->ai_family, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
     if (s->fd < 0) {
-        set_err(err, errlen, "cannot create a UDP socket: %s", strerror(errno));
+        bhl_set_err(err, errlen, "cannot create a UDP socket: %s", strerror(errno));
         freeaddrinfo(res);
         return -1;
     }
@@ -214,7 +203,7 @@ static int open_socket(bhl_server *s, char *err, size_t errlen)
         setsockopt(s->fd, SOL_SOCKET, SO_RCVBUF, &s->o.rcvbuf_bytes, sizeof s->o.rcvbuf_bytes);
     setsockopt(s->fd, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one);
     if (bind(s->fd, res->ai_addr, res->ai_addrlen) != 0) {
-        set_err(err, errlen, "cannot bind %s port %d: %s", s->bind_addr, s->o.port,
+        bhl_set_err(err, errlen, "cannot bind %s port %d: %s", s->bind_addr, s->o.port,
                 strerror(errno));
         freeaddrinfo(res);
         return -1;
@@ -264,12 +253,12 @@ bhl_server *bhl_server_create(const bhl_model *m, const bhl_machine *mc, const b
         bad = "a bind address beyond this host needs a key (anyone who reaches it could drive "
               "the machine)";
     if (bad) {
-        set_err(err, errlen, "server: %s", bad);
+        bhl_set_err(err, errlen, "server: %s", bad);
         return NULL;
     }
     bhl_server *s = calloc(1, sizeof *s);
     if (!s) {
-        set_err(err, errlen, "server: out of memory");
+        bhl_set_err(err, errlen, "server: out of memory");
         return NULL;
     }
     s->fd = -1;
@@ -301,7 +290,7 @@ bhl_server *bhl_server_create(const bhl_model *m, const bhl_machine *mc, const b
     s->o.key = NULL; /* the copy is the core's */
     /* the challenges: unpredictable and never repeated across runs */
     if (bhl_random_bytes(co.seed, sizeof co.seed) != 0) {
-        set_err(err, errlen, "server: no random source (getrandom: %s)", strerror(errno));
+        bhl_set_err(err, errlen, "server: no random source (getrandom: %s)", strerror(errno));
         memset(&co, 0, sizeof co);
         bhl_server_destroy(s);
         return NULL;
@@ -865,7 +854,7 @@ int bhl_server_write_summary(bhl_server *s, const char *path, char *err, size_t 
     if (!path) {
         if (!s->o.out_dir) return BHL_OK;
         if (bhl_mkdirs(s->out_dir) != 0) {
-            set_err(err, errlen, "%s: cannot create: %s", s->out_dir, strerror(errno));
+            bhl_set_err(err, errlen, "%s: cannot create: %s", s->out_dir, strerror(errno));
             return BHL_EIO;
         }
         snprintf(p, sizeof p, "%s/server.json", s->out_dir);
@@ -874,7 +863,7 @@ int bhl_server_write_summary(bhl_server *s, const char *path, char *err, size_t 
     bhl_metrics_finish(&s->metrics);
     bhl_afile a;
     if (bhl_afile_open(&a, path) != 0) {
-        set_err(err, errlen, "%s: cannot write: %s", path, strerror(errno));
+        bhl_set_err(err, errlen, "%s: cannot write: %s", path, strerror(errno));
         return BHL_EIO;
     }
     fprintf(a.f, "{\n  \"format\": \"bhlsim server summary 1\",\n  \"machine\": ");
@@ -883,7 +872,7 @@ int bhl_server_write_summary(bhl_server *s, const char *path, char *err, size_t 
     bhl_server_stats_json(s, a.f, 2);
     fprintf(a.f, "\n}\n");
     if (bhl_afile_commit(&a) != 0) {
-        set_err(err, errlen, "%s: cannot write: %s", path, strerror(errno));
+        bhl_set_err(err, errlen, "%s: cannot write: %s", path, strerror(errno));
         return BHL_EIO;
     }
     return BHL_OK;

@@ -98,17 +98,6 @@ enum {
 /* largest number of machine steps between state hashes a recording may declare */
 #define MAX_HASH_INTERVAL 1000000u
 
-static void set_err(char *err, size_t errlen, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-static void set_err(char *err, size_t errlen, const char *fmt, ...)
-{
-    if (!err || !errlen) return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-}
-
 /* ---------------------------------------------------------------- state hash */
 
 uint32_t bhl_rec_state_hash(const bhl_sim_output *o, int n_bodies, int n_pins)
@@ -209,7 +198,7 @@ bhl_recorder *bhl_recorder_open(const char *path, const bhl_rec_header *h, char 
 {
     bhl_recorder *r = calloc(1, sizeof *r);
     if (!r) {
-        set_err(err, errlen, "%s: out of memory", path);
+        bhl_set_err(err, errlen, "%s: out of memory", path);
         return NULL;
     }
     /* only over a recording of our own, through a new temporary renamed into place when the
@@ -220,21 +209,21 @@ bhl_recorder *bhl_recorder_open(const char *path, const bhl_rec_header *h, char 
     }
     if (bhl_path_fmt(r->path, sizeof r->path, "%s", path) ||
         bhl_path_fmt(r->tmp, sizeof r->tmp, "%s.tmp-%ld", path, (long)getpid())) {
-        set_err(err, errlen, "%.64s...: path too long", path);
+        bhl_set_err(err, errlen, "%.64s...: path too long", path);
         free(r);
         return NULL;
     }
     bhl_out_file_clean(path, MAGIC, sizeof MAGIC);
     r->fd = open(r->tmp, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
     if (r->fd < 0) {
-        set_err(err, errlen, "%s: cannot create: %s", path, strerror(errno));
+        bhl_set_err(err, errlen, "%s: cannot create: %s", path, strerror(errno));
         free(r);
         return NULL;
     }
     uint8_t b[BHL_REC_HEADER_SIZE];
     encode_header(h, b);
     if (write_all(r->fd, b, sizeof b) != 0) {
-        set_err(err, errlen, "%s: cannot write the header: %s", path, strerror(errno));
+        bhl_set_err(err, errlen, "%s: cannot write the header: %s", path, strerror(errno));
         close(r->fd);
         unlink(r->tmp);
         free(r);
@@ -602,24 +591,24 @@ bhl_replay *bhl_replay_open_mem(const char *path, const uint8_t *buf, size_t len
     bhl_replay_opts def = bhl_replay_default_opts();
     if (!o) o = &def;
     if (len > o->max_bytes) {
-        set_err(err, errlen, "%s: too large (%zu bytes, limit %zu)", path, len, o->max_bytes);
+        bhl_set_err(err, errlen, "%s: too large (%zu bytes, limit %zu)", path, len, o->max_bytes);
         return NULL;
     }
     bhl_replay *r = calloc(1, sizeof *r);
     char why[200];
     if (!r) {
-        set_err(err, errlen, "%s: out of memory", path);
+        bhl_set_err(err, errlen, "%s: out of memory", path);
         return NULL;
     }
     if (decode_header(buf, len, &r->h, why, sizeof why) != 0) {
-        set_err(err, errlen, "%s: %s", path, why);
+        bhl_set_err(err, errlen, "%s: %s", path, why);
         goto fail;
     }
     size_t body = len - BHL_REC_HEADER_SIZE;
     size_t whole = body / BHL_REC_RECORD_SIZE, partial = body % BHL_REC_RECORD_SIZE;
     r->ev = malloc((whole ? whole : 1) * sizeof *r->ev);
     if (!r->ev) {
-        set_err(err, errlen, "%s: out of memory", path);
+        bhl_set_err(err, errlen, "%s: out of memory", path);
         goto fail;
     }
     /* records until the END, the first bad one or the end of the file */
@@ -682,7 +671,7 @@ bhl_replay *bhl_replay_open_mem(const char *path, const uint8_t *buf, size_t len
         snprintf(msg, sizeof msg, "record %zu (byte %zu): %s", i,
                  (size_t)BHL_REC_HEADER_SIZE + i * BHL_REC_RECORD_SIZE, why);
         if (!o->salvage) {
-            set_err(err, errlen, "%s: %s", path, msg);
+            bhl_set_err(err, errlen, "%s: %s", path, msg);
             goto fail;
         }
         snprintf(r->note, sizeof r->note, "%s", msg);
@@ -692,7 +681,7 @@ bhl_replay *bhl_replay_open_mem(const char *path, const uint8_t *buf, size_t len
         r->steps = r->n ? r->ev[r->n - 1].step : 0;
     }
     if (!have_control0) {
-        set_err(err, errlen, "%s: no controls for step 0%s%s", path, r->note[0] ? ": " : "",
+        bhl_set_err(err, errlen, "%s: no controls for step 0%s%s", path, r->note[0] ? ": " : "",
                 r->note);
         goto fail;
     }
@@ -738,7 +727,7 @@ uint64_t bhl_replay_steps(const bhl_replay *r)
 int bhl_replay_check_model(const bhl_replay *r, const bhl_model *m, char *err, size_t errlen)
 {
     if (strcmp(r->h.machine_sha256, m->sha256) != 0) {
-        set_err(err, errlen,
+        bhl_set_err(err, errlen,
                 "recording of another machine description (sha256 %.12s..., %s is %.12s...)",
                 r->h.machine_sha256, m->path, m->sha256);
         return BHL_EVERSION;
@@ -750,7 +739,7 @@ int bhl_replay_check_model(const bhl_replay *r, const bhl_model *m, char *err, s
         const bhl_rec_event *e = &r->ev[i];
         if (e->type == BHL_REC_CONTROL &&
             (fabs(e->u.spool_lift) > lim || fabs(e->u.spool_bucket) > lim)) {
-            set_err(err, errlen, "record %zu: spool beyond the valve stroke (%g mm)", i,
+            bhl_set_err(err, errlen, "record %zu: spool beyond the valve stroke (%g mm)", i,
                     m->hyd.spool_stroke * 1e3);
             return BHL_EINVAL;
         }

@@ -1,6 +1,6 @@
 # tools/peer: bhlsim against MuJoCo, side by side (docs/performance.md).  Built only when
 # libmujoco-dev is installed (tools/setup.sh --peer); the product never links MuJoCo.
-add_library(bhl_peer STATIC peer_mjcf.c peer_history.c peer_mujoco.c peer_replay.c)
+add_library(bhl_peer STATIC peer_mjcf.c peer_history.c peer_mujoco.c peer_replay.c peer_rss.c)
 target_include_directories(bhl_peer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(bhl_peer SYSTEM PRIVATE ${MUJOCO_INCLUDE_DIR})
 target_link_libraries(bhl_peer PUBLIC bhl ${MUJOCO_LIBRARY} Threads::Threads m)

@@ -23,6 +23,7 @@
  * DIR defaults to out/peer.  Exit 0; 2 bad arguments or input; 3 a failure.
  */
 #include "peer_history.h"
+#include "peer_rss.h"
 #include "peer_mjcf.h"
 #include "peer_mujoco.h"
 #include "peer_replay.h"
@@ -71,24 +72,6 @@ static double median(const double *v, int n)
     memcpy(s, v, (size_t)n * sizeof *v);
     qsort(s, (size_t)n, sizeof *s, cmp_double);
     return n % 2 ? s[n / 2] : 0.5 * (s[n / 2 - 1] + s[n / 2]);
-}
-
-/* the peak resident set of this process image, MB: VmHWM (getrusage's ru_maxrss survives
- * exec, so a child spawned from a large parent would report the parent's) */
-static double peak_rss_mb(void)
-{
-    FILE *f = fopen("/proc/self/status", "r");
-    char line[256];
-    double kb = -1;
-    while (f && fgets(line, sizeof line, f))
-        if (!strncmp(line, "VmHWM:", 6)) kb = strtod(line + 6, NULL);
-    if (f) fclose(f);
-    if (kb < 0) {
-        struct rusage ru;
-        getrusage(RUSAGE_SELF, &ru);
-        kb = (double)ru.ru_maxrss;
-    }
-    return kb / 1024.0;
 }
 
 static int mkdir_p(const char *dir)
@@ -504,7 +487,7 @@ static int child_frames(int argc, char **argv)
         rc = 3;
         goto done;
     }
-    double base = peak_rss_mb();
+    double base = peer_peak_rss_mb();
     if (!strcmp(engine, "ours")) {
         bhl_render_opts ro = bhl_render_default_opts();
         ro.width = w;
@@ -551,7 +534,7 @@ static int child_frames(int argc, char **argv)
                n, n / (t1 - t0), (c1 - c0) / n * 1e3, (s1.draw - s0.draw) / n * 1e3,
                (s1.hud - s0.hud) / n * 1e3, (s1.wait - s0.wait) / n * 1e3,
                (s1.encode - s0.encode) / n * 1e3, (s1.write - s0.write) / n * 1e3,
-               peak_rss_mb(), base);
+               peer_peak_rss_mb(), base);
     } else if (!strncmp(engine, "mujoco", 6) && xml) {
         int piped = !strcmp(engine, "mujoco-pipe");
         peer_tree t;
@@ -630,7 +613,7 @@ static int child_frames(int argc, char **argv)
         printf("RESULT engine=%s frames=%d fps=%.3f cpu_ms=%.3f update_ms=%.3f render_ms=%.3f "
                "read_ms=%.3f png_ms=%.3f wait_ms=%.3f rss_mb=%.2f base_mb=%.2f renderer=\"%s\"\n",
                engine, n, n / (t1 - t0), (c1 - c0) / n * 1e3, upd / n * 1e3, ren / n * 1e3,
-               rd / n * 1e3, enc / n * 1e3, wait / n * 1e3, peak_rss_mb(), base,
+               rd / n * 1e3, enc / n * 1e3, wait / n * 1e3, peer_peak_rss_mb(), base,
                peer_gl_renderer(g));
         free(rgb);
         peer_gl_destroy(g);
@@ -1144,7 +1127,7 @@ int main(int argc, char **argv)
     if (c.n_scen) snprintf(c.scen_path, sizeof c.scen_path, "%s", c.scen[0]);
     if ((!strcmp(verb, "frames") || all) && rc == 0) rc = do_frames(&c, hpaths[0]);
     if (g_json) {
-        fprintf(g_json, "  \"peak_rss_parent_MB\": %.4g\n}\n", peak_rss_mb());
+        fprintf(g_json, "  \"peak_rss_parent_MB\": %.4g\n}\n", peer_peak_rss_mb());
         int bad = ferror(g_json);
         if (fclose(g_json) || bad || rc || rename(jtmp, jpath)) unlink(jtmp);
         g_json = NULL;

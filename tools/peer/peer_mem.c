@@ -8,6 +8,7 @@
  * the model and the history loaded, no engine).
  */
 #include "peer_history.h"
+#include "peer_rss.h"
 #include "peer_mjcf.h"
 #include "peer_mujoco.h"
 #include "peer_replay.h"
@@ -19,24 +20,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
-
-/* the peak resident set of this process image, MB: VmHWM (getrusage's ru_maxrss survives
- * exec, so a child spawned from a large parent would report the parent's) */
-static double peak_rss_mb(void)
-{
-    FILE *f = fopen("/proc/self/status", "r");
-    char line[256];
-    double kb = -1;
-    while (f && fgets(line, sizeof line, f))
-        if (!strncmp(line, "VmHWM:", 6)) kb = strtod(line + 6, NULL);
-    if (f) fclose(f);
-    if (kb < 0) {
-        struct rusage ru;
-        getrusage(RUSAGE_SELF, &ru);
-        kb = (double)ru.ru_maxrss;
-    }
-    return kb / 1024.0;
-}
 
 int main(int argc, char **argv)
 {
@@ -58,7 +41,7 @@ int main(int argc, char **argv)
         bhl_model_free(m);
         return 2;
     }
-    double base = peak_rss_mb(), us = 0;
+    double base = peer_peak_rss_mb(), us = 0;
     int rc = 0;
     if (!strcmp(engine, "ours")) {
         rc = peer_replay_ours(m, &h, &tr, NULL, &us, NULL);
@@ -79,7 +62,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "peer_mem: no engine %s\n", engine);
         rc = -1;
     }
-    printf("RESULT engine=%s rss_mb=%.2f base_mb=%.2f us=%.3f\n", engine, peak_rss_mb(), base, us);
+    printf("RESULT engine=%s rss_mb=%.2f base_mb=%.2f us=%.3f\n", engine, peer_peak_rss_mb(), base, us);
     peer_history_free(&h);
     bhl_model_free(m);
     return rc ? 3 : 0;
